@@ -1,3 +1,5 @@
+"""Fixtures shared by the tests."""
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,12 @@ def wavy_control_points(shape, lower, upper, amplitude=0.08):
     if dim == 3:
         cp[..., 2] += amplitude * np.cos(1.5 * x + cp[..., 1]) * (upper[2] - lower[2])
     return cp
+
+
+@pytest.fixture
+def wavy_net():
+    """The :func:`wavy_control_points` builder."""
+    return wavy_control_points
 
 
 @pytest.fixture

@@ -376,3 +376,16 @@ def test_driver_holds_the_area_output_as_an_inequality_constraint(lat2):
     d = prob.get_val("pilot_disp")
     assert prob.get_val("area")[0] == pytest.approx(1.0, abs=1e-8)  # the constraint is active
     assert -0.03 < d[0] < 0.0 and d[1] < 0.0  # the area lost on top is made up below
+
+
+def test_openmdao_output_folders_stay_out_of_the_repository():
+    # the root conftest points OPENMDAO_WORKDIR at pytest's temporary directory
+    import pathlib
+
+    prob = om.Problem()
+    prob.model.add_subsystem("c", om.ExecComp("y = 2 * x"))
+    prob.setup()
+    prob.run_model()
+    out = pathlib.Path(prob.get_outputs_dir()).resolve()
+    repo = pathlib.Path(__file__).resolve().parents[2]
+    assert repo not in out.parents

@@ -95,8 +95,8 @@ def test_outside_error_lists_first_indices():
         lat.embed([[0.5, 0.5], [1.5, 0.5], [0.2, 0.2], [0.5, -1]], outside="error")
 
 
-def test_curvilinear_points_outside_are_reported_not_clamped(rng):
-    cp = __import__("tests.conftest", fromlist=["x"]).wavy_control_points((6, 5), [0, 0], [2, 1])
+def test_curvilinear_points_outside_are_reported_not_clamped(rng, wavy_net):
+    cp = wavy_net((6, 5), [0, 0], [2, 1])
     lat = omffd.Lattice(cp)
     inside = lat.evaluate(rng.random((20, 2)))
     outside = lat.evaluate(np.array([[0.5, 1.3], [1.2, 0.5], [-0.3, -0.3]]))
@@ -120,11 +120,11 @@ def test_results_do_not_depend_on_length_unit(rng):
                                lat.embed(lat.evaluate(u)).blending.toarray(), atol=1e-12)
 
 
-def test_quadrature_integrates_the_volume():
+def test_quadrature_integrates_the_volume(wavy_net):
     lat = omffd.Lattice.box([0, 0, 0], [2, 3, 0.5], (6, 5, 4))
     _, w = lat.quadrature()
     assert w.sum() == pytest.approx(3.0, rel=1e-13)
-    cp = __import__("tests.conftest", fromlist=["x"]).wavy_control_points((6, 5), [0, 0], [2, 1])
+    cp = wavy_net((6, 5), [0, 0], [2, 1])
     curv = omffd.Lattice(cp)
     _, w = curv.quadrature(order=6)
     _, w2 = curv.quadrature(order=10)
@@ -138,9 +138,8 @@ def test_bernstein_lattice_degree_rules():
         omffd.Lattice.box([0, 0], [1, 1], (4, 6), degree=3, basis="bernstein")
 
 
-def test_plot3d_round_trip(tmp_path):
-    cp = __import__("tests.conftest", fromlist=["x"]).wavy_control_points((5, 4, 4), [0, 0, 0],
-                                                                          [2, 1, 1])
+def test_plot3d_round_trip(tmp_path, wavy_net):
+    cp = wavy_net((5, 4, 4), [0, 0, 0], [2, 1, 1])
     lat = omffd.Lattice(cp, degree=2)
     for binary in (False, True):
         path = tmp_path / f"lattice_{binary}.xyz"

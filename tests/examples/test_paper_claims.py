@@ -10,7 +10,7 @@ import omffd
 from omffd.mesh.airfoil_mesh import airfoil_omesh
 from omffd.mesh.quality import structured_quality
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")

@@ -128,7 +128,7 @@ def test_missing_case_and_mesh_files(case_dir, capsys):
 def test_help_documents_every_key():
     from omffd.cases.deform_case import SCHEMA
 
-    root = pathlib.Path(__file__).resolve().parents[1]
+    root = pathlib.Path(__file__).resolve().parents[2]
     out = subprocess.run([sys.executable, "-m", "omffd.cli", "deform", "--help"],
                          capture_output=True, text=True, cwd=root, timeout=60)
     assert out.returncode == 0

@@ -5,7 +5,6 @@ import omffd
 from omffd.cases.airfoil import section3_airfoil
 from omffd.manipulation.constraints import LinearConstraint
 from omffd.mesh.naca import naca4
-from tests.conftest import wavy_control_points
 
 
 def affine_field(points, matrix, shift):
@@ -93,8 +92,8 @@ def test_direct_linear_is_not_strain_free():
 
 
 @pytest.mark.parametrize("method", ["linear", "physics"])
-def test_result_does_not_depend_on_length_unit(method, rng):
-    cp = wavy_control_points((6, 5, 4), [0, 0, 0], [2, 1, 1])
+def test_result_does_not_depend_on_length_unit(method, rng, wavy_net):
+    cp = wavy_net((6, 5, 4), [0, 0, 0], [2, 1, 1])
     pilots = omffd.Lattice(cp).evaluate(rng.uniform(0.2, 0.8, (5, 3)))
     dX = rng.standard_normal((5, 3)) * 0.01
     dp1 = omffd.DirectManipulation(omffd.Lattice(cp), pilots, method=method,
