@@ -1,26 +1,40 @@
-"""Points embedded in a deformation space, with their blending matrix (Eq. (3))."""
+"""Points embedded in a lattice, with their blending matrix (Eq. (3))."""
 
 import numpy as np
 import scipy.sparse as sp
 
-from omffd._parallel import parallel as _parallel
+from omffd._parallel import parallel, workers
+from omffd.embedding import BaseEmbedding
 from omffd.lattice.evaluation import outer
 
 __all__ = ["Embedding"]
 
-_CHUNK = 131072
-_EVAL_CHUNK = 16384
+_GATHER_CHUNK = 131072  # points per gather in the few-points-per-cell products
+_LEAD_ENTRIES = 1 << 17  # entries of one piece's lead product (1 MB: stays in cache)
+_SERIAL_NNZ = 1 << 17  # CSR products below this many entries run on one thread
 
 
-class Embedding:
+class Embedding(BaseEmbedding):
     """Points embedded in a lattice: parametric coordinates and blending matrix ``b``.
 
-    The blending matrix is stored by knot-span cell: the points inside one cell share the
-    same ``m`` nonzero control points, and their blending values are tensor products of 1-D
-    factors, of which only the factors are kept (``d (p + 1)`` numbers per point instead of
-    ``(p + 1)^d``). ``b dP`` and ``b^T v`` are then a few small matrix products per cell by sum
-    factorization, on two threads, with no index arrays per point. :attr:`blending` builds
-    the scipy sparse matrix on demand.
+    The points inside one knot-span cell share the same ``m`` nonzero control points, and
+    their blending values are tensor products of 1-D factors (Eq. (3)). The embedding keeps
+    ``b`` in one of two forms, chosen when it is built:
+
+    - **assembled** (``storage == "csr"``): the scipy CSR matrix, when it takes at most
+      :attr:`csr_budget` bytes (256 MiB by default, about 350 000 points of a tricubic 3-D
+      lattice or 1.4 million of a bicubic 2-D one). ``b dP`` and ``b^T v`` are then sparse
+      products on two threads -- the fastest form for the point sets of an optimization loop;
+    - **factored** (``storage == "factored"``) above the budget: only the 1-D factors are
+      kept (``d (p + 1)`` numbers per point instead of ``(p + 1)^d``), grouped by cell, and
+      the products are sum-factorized per cell: one matrix product of the tensor product of
+      the first ``d - 1`` factors with the cell's control points, then a contraction with the
+      last factor. For a Bernstein (Bézier) lattice, whose one cell holds every control point,
+      this is a GEMM with ``K = (p + 1)^(d - 1)`` instead of ``(p + 1)^d`` values a point.
+
+    Change the budget for the embeddings built afterwards with ``Embedding.csr_budget = nbytes``
+    (0: always factored), or assemble one embedding with :meth:`assemble`; reading
+    :attr:`blending` also assembles (and keeps) the matrix.
 
     Build it with :meth:`omffd.Lattice.embed`, not directly.
 
@@ -43,33 +57,63 @@ class Embedding:
         As above (read-only).
     n_outside : int
         Number of points that are not embedded and stay fixed.
+    csr_budget : int
+        Class attribute: largest assembled blending matrix, in bytes, kept at construction.
     """
 
+    csr_budget = 256 * 2**20
+
     def __init__(self, space, points, params, inside, copy=True):
-        self.space = space
-        self.points = np.array(points, dtype=float, copy=copy or None)
-        self.params = np.array(params, dtype=float, copy=copy or None)
-        self.inside = np.array(inside, dtype=bool, copy=copy or None)
-        for a in (self.points, self.params, self.inside):
-            a.setflags(write=False)
-        self.n_outside = int(self.inside.size - np.count_nonzero(self.inside))
+        super().__init__(space, points, params, inside, copy=copy)
         self._build_blocks()
         self._csr = None
+        self._csr_blocks = None
+        if self.csr_nbytes <= self.csr_budget:
+            self.assemble()
 
-    @property
-    def n_points(self):
-        """Number of points ``N``."""
-        return self.points.shape[0]
-
-    @property
-    def shape(self):
-        """Shape ``(N, n)`` of the blending matrix."""
-        return (self.n_points, self.space.n)
-
+    # ------------------------------------------------------------------ storage
     @property
     def blending_nnz(self):
         """Number of nonzero entries of the blending matrix (without building it)."""
-        return int(self._rows.size * self.space._offsets.shape[0])
+        return int(self._rows.size * self._cols.shape[1])
+
+    def _index_dtype(self):
+        big = max(self.blending_nnz, self.n_points, self.space.n)
+        return np.dtype(np.int32 if big < 2**31 - 1 else np.int64)
+
+    @property
+    def csr_nbytes(self):
+        """Bytes the assembled CSR blending matrix takes (int32 indices where they fit)."""
+        isize = self._index_dtype().itemsize
+        return self.blending_nnz * (8 + isize) + (self.n_points + 1) * isize
+
+    @property
+    def storage(self):
+        """How ``b`` is kept: ``"csr"`` (assembled) or ``"factored"`` (1-D factors)."""
+        return "factored" if self._csr is None else "csr"
+
+    def assemble(self):
+        """Assemble the CSR blending matrix and use it for the products from now on.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix
+            :attr:`blending`, shape (N, n), :attr:`csr_nbytes` bytes.
+        """
+        if self._csr is None:
+            self._csr = self._build_csr()
+            self._csr_blocks = self._row_blocks(self._csr)
+        return self._csr
+
+    @property
+    def blending(self):
+        """The blending matrix ``b`` as scipy CSR, shape (N, n) (assembled on first use).
+
+        Built directly in CSR form, in the row order of the points, with int32 indices
+        where they fit; the column indices of every row are sorted. Once built it is kept
+        and the products use it (see :meth:`assemble`).
+        """
+        return self.assemble()
 
     def _build_blocks(self):
         space = self.space
@@ -97,9 +141,63 @@ class Embedding:
             if space.damping is not None:
                 factors[0][sl] *= space.damping(par[sl])[0][:, None]
 
-        _parallel(fill, range(first.shape[0]))
+        parallel(fill, range(first.shape[0]))
         self._factors = factors
 
+    def _build_csr(self):
+        """Build the CSR matrix directly, in row order (no COO detour)."""
+        m = self._cols.shape[1]
+        itype = self._index_dtype()
+        npts, nin = self.n_points, self._rows.size
+        indptr = np.empty(npts + 1, dtype=itype)
+        indptr[0] = 0
+        np.cumsum(self.inside, out=indptr[1:])
+        indptr *= m
+        # the sorted point of every data row (rows in point order, outside points skipped)
+        if self.n_outside == 0:
+            where = self._rows
+        else:
+            where = (np.cumsum(self.inside) - 1)[self._rows]
+        sorted_of_row = np.empty(nin, dtype=np.intp)
+        sorted_of_row[where] = np.arange(nin)
+        cell = np.repeat(np.arange(self._cols.shape[0], dtype=np.intp), np.diff(self._starts))
+        cols = self._cols.astype(itype, copy=False)
+        data = np.empty((nin, m))
+        indices = np.empty((nin, m), dtype=itype)
+        step = max(256, _LEAD_ENTRIES // m)
+
+        def chunk(start):  # written in row order: no temporary, no scattered writes
+            sl = slice(start, min(start + step, nin))
+            s = sorted_of_row[sl]
+            outer([f[s] for f in self._factors], out=data[sl])
+            np.take(cols, cell[s], axis=0, out=indices[sl])
+
+        parallel(chunk, range(0, nin, step), blas=False)
+        csr = sp.csr_matrix((data.reshape(-1), indices.reshape(-1), indptr),
+                            shape=self.shape, copy=False)
+        csr.has_sorted_indices = True  # a cell's columns are increasing (C order)
+        return csr
+
+    def _row_blocks(self, csr):
+        """Row blocks ``(r0, r1, block, block^T)`` of ``csr`` sharing its arrays, equal nnz."""
+        if csr.nnz < _SERIAL_NNZ or workers() < 2:
+            bounds = np.array([0, csr.shape[0]])
+        else:
+            nblk = 2 * workers()  # a few more blocks than threads balance a busy machine
+            cuts = np.searchsorted(csr.indptr, np.linspace(0, csr.nnz, nblk + 1)[1:-1])
+            bounds = np.unique(np.r_[0, cuts, csr.shape[0]])
+        out = []
+        for r0, r1 in zip(bounds[:-1].tolist(), bounds[1:].tolist()):
+            a, b = int(csr.indptr[r0]), int(csr.indptr[r1])
+            arrays = (csr.data[a:b], csr.indices[a:b],
+                      csr.indptr[r0 : r1 + 1] - csr.indptr.dtype.type(a))
+            # views set as attributes: scipy's constructors (and .T) copy a view of a larger
+            # array, which would double the memory on every product
+            out.append((r0, r1, _sharing(sp.csr_matrix, (r1 - r0, csr.shape[1]), arrays),
+                        _sharing(sp.csc_matrix, (csr.shape[1], r1 - r0), arrays)))
+        return out
+
+    # ------------------------------------------------------------------ factored form
     def _values(self, sl):
         """Full blending values of the sorted points ``sl``, shape (len, m)."""
         return outer([f[sl] for f in self._factors])
@@ -109,99 +207,17 @@ class Embedding:
         lead = [f[sl] for f in self._factors[:-1]]
         return lead[0] if len(lead) == 1 else outer(lead)
 
-    def _check_dp(self, dP):
-        dP = np.asarray(dP, dtype=float)
-        if dP.shape != (self.space.n, self.space.dim):
-            raise ValueError(
-                f"dP must have shape (n, dim) = {(self.space.n, self.space.dim)}, got {dP.shape}"
-            )
-        if not np.all(np.isfinite(dP)):
-            raise ValueError("dP must be finite")
-        return dP
-
     def _few_points_per_cell(self):
         return self._cols.shape[0] * 32 > self._rows.size
 
     def _pieces(self):
-        """(cell, slice) pairs covering the sorted points, at most 16384 points each."""
+        """(cell, slice) pairs covering the sorted points, a lead product of ~1 MB each."""
+        lead = self._cols.shape[1] // self.space.bases[-1].width
+        size = max(256, _LEAD_ENTRIES // lead)
         out = []
         for c in range(self._cols.shape[0]):
-            for s in range(self._starts[c], self._starts[c + 1], _EVAL_CHUNK):
-                out.append((c, slice(s, min(s + _EVAL_CHUNK, self._starts[c + 1]))))
-        return out
-
-    def displacement(self, dP):
-        """Return ``b dP``, the displacement of every point, shape (N, dim) (Eq. (3))."""
-        dP = self._check_dp(dP)
-        k = dP.shape[1]
-        if self._rows.size == 0:
-            return np.zeros((self.n_points, k))
-        out = (np.empty if self.n_outside == 0 else np.zeros)((self.n_points, k))
-        rows = self._rows
-        if self._few_points_per_cell():
-            for s in range(0, rows.size, _CHUNK):
-                sl = slice(s, s + _CHUNK)
-                cols = self._point_cols(sl)
-                out[rows[sl]] = np.einsum("nm,nmd->nd", self._values(sl), dP[cols])
-            return out
-        space = self.space
-        grid = dP.reshape(space.shape + (k,))
-        widths = [b.width for b in space.bases]
-        dim = space.dim
-
-        def cell(piece):
-            c, sl = piece
-            f = self._first[c]
-            block = grid[tuple(slice(f[d], f[d] + widths[d]) for d in range(dim))]
-            last = np.moveaxis(block, dim - 1, 0).reshape(widths[-1], -1)
-            # sum factorization: contract the last direction by one product, then the
-            # tensor product of the others point by point; scatter while the rows are hot
-            t = (self._factors[-1][sl] @ last).reshape(sl.stop - sl.start, -1, k)
-            out[rows[sl]] = np.matmul(self._lead(sl)[:, None, :], t)[:, 0, :]
-
-        _parallel(cell, self._pieces())
-        return out
-
-    def deform(self, dP):
-        """Return the deformed points ``x + b dP``, shape (N, dim).
-
-        Parameters
-        ----------
-        dP : (n, dim) array_like
-            Control point displacements.
-        """
-        out = self.displacement(dP)
-        out += self.points
-        return out
-
-    def rmatvec(self, v):
-        """Return ``b^T v``, shape (n, k), for ``v`` of shape (N, k) (the reverse product)."""
-        v = np.asarray(v, dtype=float)
-        if v.ndim != 2 or v.shape[0] != self.n_points:
-            raise ValueError(f"v must have shape (N, k) with N = {self.n_points}, got {v.shape}")
-        k = v.shape[1]
-        out = np.zeros((self.space.n, k))
-        rows = self._rows
-        if self._few_points_per_cell():
-            for s in range(0, rows.size, _CHUNK):
-                sl = slice(s, s + _CHUNK)
-                cols = self._point_cols(sl)
-                contrib = self._values(sl)[:, :, None] * v[rows[sl]][:, None, :]
-                np.add.at(out, cols.ravel(), contrib.reshape(-1, k))
-            return out
-        m = self._cols.shape[1]
-        pieces = self._pieces()
-        parts = np.zeros((len(pieces), m, k))
-
-        def cell(j):
-            _, sl = pieces[j]
-            z = (self._factors[-1][sl][:, :, None] * v[rows[sl]][:, None, :]).reshape(
-                sl.stop - sl.start, -1)
-            parts[j] = (self._lead(sl).T @ z).reshape(m, k)
-
-        _parallel(cell, range(len(pieces)))
-        cells = np.array([c for c, _ in pieces], dtype=np.intp)
-        np.add.at(out, self._cols[cells].ravel(), parts.reshape(-1, k))
+            for s in range(self._starts[c], self._starts[c + 1], size):
+                out.append((c, slice(s, min(s + size, self._starts[c + 1]))))
         return out
 
     def _point_cols(self, sl):
@@ -209,18 +225,96 @@ class Embedding:
         block = np.searchsorted(self._starts, np.arange(self._rows.size)[sl], side="right") - 1
         return self._cols[block]
 
-    @property
-    def blending(self):
-        """The blending matrix ``b`` as scipy CSR, shape (N, n) (built on first use)."""
-        if self._csr is None:
-            m = self._cols.shape[1]
-            cols = self._point_cols(slice(None)) if self._rows.size else np.zeros((0, m), int)
-            vals = self._values(slice(None)) if self._rows.size else np.zeros((0, m))
-            self._csr = sp.csr_matrix(
-                (vals.ravel(), (np.repeat(self._rows, m), cols.ravel())), shape=self.shape
-            )
-        return self._csr
+    # ------------------------------------------------------------------ products
+    def _displacement(self, dP):
+        k = dP.shape[1]
+        if self._rows.size == 0:
+            return np.zeros((self.n_points, k))
+        if self._csr_blocks is not None:
+            return self._csr_displacement(dP)
+        out = (np.empty if self.n_outside == 0 else np.zeros)((self.n_points, k))
+        rows = self._rows
+        if self._few_points_per_cell():
+            for s in range(0, rows.size, _GATHER_CHUNK):
+                sl = slice(s, s + _GATHER_CHUNK)
+                cols = self._point_cols(sl)
+                out[rows[sl]] = np.einsum("nm,nmd->nd", self._values(sl), dP[cols])
+            return out
+        space = self.space
+        grid = dP.reshape(space.shape + (k,))
+        widths = [b.width for b in space.bases]
+        last = self._factors[-1]
 
+        def cell(piece):
+            c, sl = piece
+            f = self._first[c]
+            block = grid[tuple(slice(f[d], f[d] + widths[d]) for d in range(space.dim))]
+            # sum factorization: one GEMM of the lead factors with the cell's control points,
+            # (len, m / w) @ (m / w, w k), then the last direction point by point
+            t = (self._lead(sl) @ block.reshape(-1, widths[-1] * k)).reshape(-1, widths[-1], k)
+            out[rows[sl]] = np.einsum("iw,iwk->ik", last[sl], t)
+
+        parallel(cell, self._pieces())
+        return out
+
+    def _csr_displacement(self, dP):
+        blocks = self._csr_blocks
+        if len(blocks) == 1:
+            return blocks[0][2] @ dP
+        out = np.empty((self.n_points, dP.shape[1]))
+
+        def block(item):
+            r0, r1, blk, _ = item
+            out[r0:r1] = blk @ dP
+
+        parallel(block, blocks, blas=False)
+        return out
+
+    def _rmatvec(self, v):
+        k = v.shape[1]
+        out = np.zeros((self.space.n, k))
+        rows = self._rows
+        if rows.size == 0:
+            return out
+        if self._csr_blocks is not None:
+            return self._csr_rmatvec(v)
+        if self._few_points_per_cell():
+            for s in range(0, rows.size, _GATHER_CHUNK):
+                sl = slice(s, s + _GATHER_CHUNK)
+                cols = self._point_cols(sl)
+                contrib = self._values(sl)[:, :, None] * v[rows[sl]][:, None, :]
+                np.add.at(out, cols.ravel(), contrib.reshape(-1, k))
+            return out
+        m = self._cols.shape[1]
+        pieces = self._pieces()
+        parts = np.empty((len(pieces), m, k))
+        last = self._factors[-1]
+
+        def cell(j):
+            _, sl = pieces[j]
+            # b^T v = lead^T (last (x) v): a GEMM over the piece's points
+            z = (last[sl][:, :, None] * v[rows[sl]][:, None, :]).reshape(sl.stop - sl.start, -1)
+            parts[j] = (self._lead(sl).T @ z).reshape(m, k)
+
+        parallel(cell, range(len(pieces)))
+        cells = np.array([c for c, _ in pieces], dtype=np.intp)
+        np.add.at(out, self._cols[cells].ravel(), parts.reshape(-1, k))
+        return out
+
+    def _csr_rmatvec(self, v):
+        blocks = self._csr_blocks
+        if len(blocks) == 1:
+            return blocks[0][3] @ v
+        parts = [None] * len(blocks)
+
+        def block(j):
+            r0, r1, _, blk_t = blocks[j]
+            parts[j] = blk_t @ v[r0:r1]
+
+        parallel(block, range(len(blocks)), blas=False)
+        return np.sum(parts, axis=0)
+
+    # ------------------------------------------------------------------ gradients
     def blending_gradient(self, physical=True):
         """Return the derivatives of the blending matrix, one CSR (N, n) per direction.
 
@@ -232,6 +326,7 @@ class Embedding:
         Returns
         -------
         list of scipy.sparse.csr_matrix
+            ``dim`` matrices of shape (N, n), zero rows for the points outside.
         """
         rows = self._rows
         idx, _, grads = self.space.shape_functions(self.params[rows], grad=True,
@@ -246,4 +341,13 @@ class Embedding:
     def __repr__(self):
         """Return a short description."""
         return (f"Embedding(N={self.n_points}, n={self.space.n}, "
-                f"outside={self.n_outside}, cells={self._cols.shape[0]})")
+                f"outside={self.n_outside}, cells={self._cols.shape[0]}, "
+                f"storage={self.storage!r})")
+
+
+def _sharing(kind, shape, arrays):
+    """Return a CSR/CSC matrix of ``shape`` on ``(data, indices, indptr)``, not copied."""
+    out = kind(shape, dtype=float)
+    out.data, out.indices, out.indptr = arrays
+    out.has_sorted_indices = True  # a cell's columns are increasing (C order)
+    return out

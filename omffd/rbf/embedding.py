@@ -2,15 +2,16 @@
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import LinearOperator
+
+from omffd.embedding import BaseEmbedding
 
 __all__ = ["RBFEmbedding"]
 
 _DENSE_LIMIT = 1 << 24  # entries of an explicit (N, n) blending matrix (128 MB)
 
 
-class RBFEmbedding:
-    """Points embedded in an :class:`~omffd.rbf.space.RBFSpace`, same interface as ``Embedding``.
+class RBFEmbedding(BaseEmbedding):
+    """Points embedded in an :class:`~omffd.rbf.space.RBFSpace` (a :class:`BaseEmbedding`).
 
     ``b_rbf = A H`` (Eq. (15)) is dense -- the polynomial term reaches every point -- so it is
     never formed for many points. The sparse kernel block of ``A`` (Eq. (14), one row per
@@ -49,27 +50,11 @@ class RBFEmbedding:
     """
 
     def __init__(self, space, points, inside, rows):
-        self.space = space
-        self.points = points
-        self.points.setflags(write=False)
-        self.params = self.points
-        self.inside = np.asarray(inside, dtype=bool)
-        self.inside.setflags(write=False)
-        self.n_outside = int(self.inside.size - np.count_nonzero(self.inside))
+        super().__init__(space, points, points, inside, copy=False)
         self._order = rows.order
         self._phi = rows.values  # CSR, rows in bin order
         self._rows = rows
         self._csr = None
-
-    @property
-    def n_points(self):
-        """Number of points ``N``."""
-        return self.points.shape[0]
-
-    @property
-    def shape(self):
-        """Shape ``(N, n)`` of the blending matrix."""
-        return (self.n_points, self.space.n)
 
     @property
     def nnz(self):
@@ -99,42 +84,12 @@ class RBFEmbedding:
             out += self.points @ coef[1:p]
         return out
 
-    def displacement(self, dP):
-        """Return ``b_rbf dP = A (H dP)``, the displacement of every point (Eq. (15)).
-
-        Parameters
-        ----------
-        dP : (n, dim) array_like
-            Centre displacements.
-
-        Returns
-        -------
-        (N, dim) ndarray
-        """
-        dP = self.space.check_dp(dP)
+    def _displacement(self, dP):
+        """Return ``A (H dP)`` (Eq. (15)) for a checked ``dP`` of shape (n, k)."""
         return self._apply(self.space.H @ dP)
 
-    def deform(self, dP):
-        """Return the deformed points ``x + b_rbf dP``, shape (N, dim).
-
-        Parameters
-        ----------
-        dP : (n, dim) array_like
-            Centre displacements.
-        """
-        return self.points + self.displacement(dP)
-
-    def rmatvec(self, v):
-        """Return ``b_rbf^T v = H^T (A^T v)``, shape (n, k), for ``v`` of shape (N, k).
-
-        Parameters
-        ----------
-        v : (N, k) array_like
-            Values at the points (e.g. a gradient with respect to their coordinates).
-        """
-        v = np.asarray(v, dtype=float)
-        if v.ndim != 2 or v.shape[0] != self.n_points:
-            raise ValueError(f"v must have shape (N, k) with N = {self.n_points}, got {v.shape}")
+    def _rmatvec(self, v):
+        """Return ``H^T (A^T v)`` for a checked ``v`` of shape (N, k)."""
         p = self.space.n_poly
         at_v = np.empty((p + self.space.n, v.shape[1]))
         at_v[p:] = self._phi.T @ v[self._order]
@@ -142,20 +97,6 @@ class RBFEmbedding:
             at_v[0] = v.sum(axis=0)
             at_v[1:p] = self.points.T @ v
         return self.space.H.T @ at_v
-
-    @property
-    def operator(self):
-        """``b_rbf`` as a :class:`scipy.sparse.linalg.LinearOperator` (N, n), matrix-free."""
-        def matmat(x):
-            x = np.asarray(x, dtype=float)
-            return self._apply(self.space.H @ x.reshape(self.space.n, -1))
-
-        def rmatmat(y):
-            y = np.asarray(y, dtype=float)
-            return self.rmatvec(y.reshape(self.n_points, -1))
-
-        return LinearOperator(self.shape, matvec=matmat, rmatvec=rmatmat, matmat=matmat,
-                              rmatmat=rmatmat, dtype=float)
 
     def _check_dense(self, what):
         size = self.n_points * self.space.n
