@@ -35,6 +35,35 @@ def _time(func, repeat):
     return 1e3 * min(times), 1e3 * float(np.median(times))
 
 
+def _measure(lat, npts, dP, rng, repeat):
+    """Time the products at ``npts`` points; return one row of figures."""
+    pts = rng.random((npts, 3)) * [4.0, 2.0, 1.0]
+    v = rng.standard_normal((npts, 3))
+    t0 = time.perf_counter()
+    emb = lat.embed(pts)
+    t_embed = time.perf_counter() - t0
+    ref = lat.embed(pts).assemble()  # the same blending, assembled, for scipy
+    row = {"n_points": npts, "storage": emb.storage, "embed_ms": 1e3 * t_embed,
+           "csr_mb": emb.csr_nbytes / 2**20}
+    for name, func in [("matvec", lambda: emb.displacement(dP)),
+                       ("deform", lambda: emb.deform(dP)),
+                       ("rmatvec", lambda: emb.rmatvec(v)),
+                       ("scipy_matvec", lambda: ref @ dP),
+                       ("scipy_rmatvec", lambda: ref.T @ v)]:
+        row[name + "_ms"], row[name + "_median_ms"] = _time(func, repeat)
+    row["matvec_ratio"] = row["matvec_ms"] / row["scipy_matvec_ms"]
+    row["deform_ratio"] = row["deform_ms"] / row["scipy_matvec_ms"]
+    row["rmatvec_ratio"] = row["rmatvec_ms"] / row["scipy_rmatvec_ms"]
+    rev = ref.T @ v
+    err = max(np.abs(emb.displacement(dP) - ref @ dP).max(),
+              np.abs(emb.rmatvec(v) - rev).max() / np.abs(rev).max())
+    row["max_difference_to_scipy"] = float(err)
+    if npts == 10_000:
+        row["pygeo_update_over_deform"] = PYGEO_1E4["update_ms"] / row["deform_ms"]
+        row["pygeo_reverse_over_rmatvec"] = PYGEO_1E4["reverse_ms"] / row["rmatvec_ms"]
+    return row
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--n", type=int, nargs="+",
@@ -47,33 +76,10 @@ def main():
     dP = rng.standard_normal((lat.n, 3)) * 0.01
     rows = []
     for npts in args.n:
-        pts = rng.random((npts, 3)) * [4.0, 2.0, 1.0]
-        v = rng.standard_normal((npts, 3))
-        t0 = time.perf_counter()
-        emb = lat.embed(pts)
-        t_embed = time.perf_counter() - t0
-        ref = lat.embed(pts).assemble()  # the same blending, assembled, for scipy
-        row = {"n_points": npts, "storage": emb.storage, "embed_ms": 1e3 * t_embed,
-               "csr_mb": emb.csr_nbytes / 2**20}
-        for name, func in [("matvec", lambda: emb.displacement(dP)),
-                           ("deform", lambda: emb.deform(dP)),
-                           ("rmatvec", lambda: emb.rmatvec(v)),
-                           ("scipy_matvec", lambda: ref @ dP),
-                           ("scipy_rmatvec", lambda: ref.T @ v)]:
-            row[name + "_ms"], row[name + "_median_ms"] = _time(func, args.repeat)
-        row["matvec_ratio"] = row["matvec_ms"] / row["scipy_matvec_ms"]
-        row["deform_ratio"] = row["deform_ms"] / row["scipy_matvec_ms"]
-        row["rmatvec_ratio"] = row["rmatvec_ms"] / row["scipy_rmatvec_ms"]
-        err = max(np.abs(emb.displacement(dP) - ref @ dP).max(),
-                  np.abs(emb.rmatvec(v) - ref.T @ v).max() / np.abs(ref.T @ v).max())
-        row["max_difference_to_scipy"] = float(err)
-        if npts == 10_000:
-            row["pygeo_update_over_deform"] = PYGEO_1E4["update_ms"] / row["deform_ms"]
-            row["pygeo_reverse_over_rmatvec"] = PYGEO_1E4["reverse_ms"] / row["rmatvec_ms"]
+        row = _measure(lat, npts, dP, rng, args.repeat)
         rows.append(row)
         print(json.dumps({k: (round(x, 4) if isinstance(x, float) else x)
                           for k, x in row.items()}), flush=True)
-        del emb, ref, pts, v
     worst = {k: max(r[k] for r in rows) for k in ("matvec_ratio", "deform_ratio", "rmatvec_ratio")}
     print(json.dumps({"csr_budget_mb": omffd.Embedding.csr_budget / 2**20, "worst": worst}))
 
