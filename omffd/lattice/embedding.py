@@ -134,15 +134,16 @@ class Embedding(BaseEmbedding):
         self._cols = (space.cell_columns(first) if first.shape[0]
                       else np.zeros((0, m), dtype=np.intp))
         # the blending values are tensor products: keep the 1-D factors only (d (p + 1)
-        # numbers per point instead of (p + 1)^d), with the damping folded into the first
-        factors = [np.empty((rows.size, b.width)) for b in space.bases]
+        # numbers per point instead of (p + 1)^d), with the damping folded into the first;
+        # stored function-major, (p + 1, N), so that products over points run along rows
+        factors = [np.empty((b.width, rows.size)) for b in space.bases]
 
         def fill(c):  # the points of a cell share their knot spans
             sl = slice(starts[c], starts[c + 1])
             for d, b in enumerate(space.bases):
-                factors[d][sl] = b.evaluate_in_span(par[sl, d], int(first[c, d]))
+                factors[d][:, sl] = b.evaluate_in_span(par[sl, d], int(first[c, d])).T
             if space.damping is not None:
-                factors[0][sl] *= space.damping(par[sl])[0][:, None]
+                factors[0][:, sl] *= space.damping(par[sl])[0]
 
         parallel(fill, range(first.shape[0]))
         self._factors = factors
@@ -172,7 +173,7 @@ class Embedding(BaseEmbedding):
         def chunk(start):  # written in row order: no temporary, no scattered writes
             sl = slice(start, min(start + step, nin))
             s = sorted_of_row[sl]
-            outer([f[s] for f in self._factors], out=data[sl])
+            outer([f[:, s].T for f in self._factors], out=data[sl])
             np.take(cols, cell[s], axis=0, out=indices[sl])
 
         parallel(chunk, range(0, nin, step), blas=False)
@@ -203,12 +204,14 @@ class Embedding(BaseEmbedding):
     # ------------------------------------------------------------------ factored form
     def _values(self, sl):
         """Full blending values of the sorted points ``sl``, shape (len, m)."""
-        return outer([f[sl] for f in self._factors])
+        return outer([f[:, sl].T for f in self._factors])
 
     def _lead(self, sl):
-        """Tensor product of all factors but the last, shape (len, m / w_last)."""
-        lead = [f[sl] for f in self._factors[:-1]]
-        return lead[0] if len(lead) == 1 else outer(lead)
+        """Tensor product of all factors but the last, function-major: (m / w_last, len)."""
+        lead = self._factors[0][:, sl]
+        for f in self._factors[1:-1]:
+            lead = (lead[:, None, :] * f[None, :, sl]).reshape(-1, lead.shape[1])
+        return lead
 
     def _few_points_per_cell(self):
         return self._cols.shape[0] * 32 > self._rows.size
@@ -252,10 +255,12 @@ class Embedding(BaseEmbedding):
             c, sl = piece
             f = self._first[c]
             block = grid[tuple(slice(f[d], f[d] + widths[d]) for d in range(space.dim))]
-            # sum factorization: one GEMM of the lead factors with the cell's control points,
-            # (len, m / w) @ (m / w, w k), then the last direction point by point
-            t = (self._lead(sl) @ block.reshape(-1, widths[-1] * k)).reshape(-1, widths[-1], k)
-            out[rows[sl]] = np.einsum("iw,iwk->ik", last[sl], t)
+            # sum factorization: one GEMM of the cell's control points with the lead
+            # factors, (w k, m / w) @ (m / w, len), then the last direction point by point
+            t = (block.reshape(-1, widths[-1] * k).T @ self._lead(sl))
+            t = t.reshape(widths[-1], k, -1)
+            t *= last[:, None, sl]
+            out[rows[sl]] = t.sum(axis=0).T
 
         parallel(cell, self._pieces())
         return out
@@ -296,12 +301,14 @@ class Embedding(BaseEmbedding):
         def cell(j):
             _, sl = pieces[j]
             # b^T v = lead^T (last (x) v): a GEMM over the piece's points
-            z = (last[sl][:, :, None] * v[rows[sl]][:, None, :]).reshape(sl.stop - sl.start, -1)
-            parts[j] = (self._lead(sl).T @ z).reshape(m, k)
+            z = (last[:, None, sl] * v[rows[sl]].T[None]).reshape(-1, sl.stop - sl.start)
+            parts[j] = (self._lead(sl) @ z.T).reshape(m, k)
 
         parallel(cell, range(len(pieces)))
         cells = np.array([c for c, _ in pieces], dtype=np.intp)
-        np.add.at(out, self._cols[cells].ravel(), parts.reshape(-1, k))
+        first = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]])  # pieces of a cell
+        sums = np.add.reduceat(parts, first, axis=0)
+        np.add.at(out, self._cols[cells[first]].ravel(), sums.reshape(-1, k))
         return out
 
     def _csr_rmatvec(self, v):
