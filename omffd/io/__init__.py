@@ -1,1 +1,44 @@
-"""omffd.io."""
+"""File input and output: Plot3D grids, meshio meshes, atomic writes.
+
+Every public name of the subpackage is importable from here (``from omffd.io import
+read_plot3d``); the modules are imported on first use, so that ``import omffd.io`` stays cheap
+and meshio (the ``mesh`` extra) is needed only by the meshio functions.
+
+- :mod:`omffd.io.plot3d_grid`: :class:`Plot3DGrid`, the layouts of the Plot3D format;
+- :mod:`omffd.io.plot3d_reader`: :func:`read_plot3d`;
+- :mod:`omffd.io.plot3d_writer`: :func:`write_plot3d`, :func:`check_plot3d_output`;
+- :mod:`omffd.io.meshio_io`: :func:`read_mesh`, :func:`write_mesh`, :func:`check_mesh_output`
+  and :func:`mesh_format` for VTK/VTU, SU2, Gmsh, CGNS, ... through meshio;
+- :mod:`omffd.io.atomic_file`: :class:`AtomicFile`, :func:`check_writable`.
+"""
+
+import importlib
+
+_LAZY = {
+    "AtomicFile": "omffd.io.atomic_file",
+    "check_writable": "omffd.io.atomic_file",
+    "PLOT3D_SUFFIXES": "omffd.io.plot3d_grid",
+    "Plot3DGrid": "omffd.io.plot3d_grid",
+    "read_plot3d": "omffd.io.plot3d_reader",
+    "write_plot3d": "omffd.io.plot3d_writer",
+    "check_plot3d_output": "omffd.io.plot3d_writer",
+    "read_mesh": "omffd.io.meshio_io",
+    "write_mesh": "omffd.io.meshio_io",
+    "check_mesh_output": "omffd.io.meshio_io",
+    "mesh_format": "omffd.io.meshio_io",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'omffd.io' has no attribute {name!r}")
+
+
+def __dir__():
+    """List the public names and the submodules."""
+    return __all__ + ["atomic_file", "meshio_io", "plot3d", "plot3d_grid", "plot3d_reader",
+                      "plot3d_writer"]

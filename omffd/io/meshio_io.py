@@ -9,9 +9,13 @@ it with the ``mesh`` extra, ``pip install omffd[mesh]``.
 VTU and VTK store 3-D points: 2-D points come back with a zero third coordinate. SU2 and Gmsh
 keep 2-D points 2-D.
 
-Writes are atomic: the mesh goes to a temporary file in the target's directory, with the
-target's extension so that meshio picks the same format, and replaces the target with
-:func:`os.replace` only once complete; a failed write leaves an existing file untouched.
+Writes are atomic (:class:`omffd.io.atomic_file.AtomicFile`): the mesh goes to a temporary
+file in the target's directory and replaces the target with :func:`os.replace` only once
+complete; a failed write leaves an existing file untouched, a new file gets the usual mode and
+a replaced one keeps its mode. Before anything is written, :func:`check_mesh_output` checks
+that the format is one omffd knows and that its meshio writer keeps every cell of the mesh:
+several meshio writers silently drop the cells they cannot hold (STL keeps only triangles, so a
+quad mesh became an empty file), and omffd refuses those up front instead.
 
 Examples
 --------
@@ -25,10 +29,40 @@ Examples
 """
 
 import importlib
+import importlib.util
 import os
-import tempfile
 
-__all__ = ["read_mesh", "write_mesh"]
+from omffd.io.atomic_file import AtomicFile, check_writable
+
+__all__ = ["check_mesh_output", "mesh_format", "read_mesh", "write_mesh"]
+
+_VOLUME = ("tetra", "hexahedron", "wedge", "pyramid")
+_LINEAR = ("vertex", "line", "triangle", "quad") + _VOLUME
+
+#: Output formats: meshio format name -> (extensions, cell types its meshio writer keeps
+#: (None: every type), point dimension it needs (None: 2 or 3), needs h5py). Each claim is
+#: checked by writing and reading back a mesh of every linear cell type
+#: (tests/io/test_io_meshio_io.py).
+WRITERS = {
+    "vtu": ((".vtu",), None, None, False),
+    "vtk": ((".vtk",), None, None, False),
+    "xdmf": ((".xdmf", ".xmf"), None, None, True),
+    "gmsh22": ((".msh",), _LINEAR, None, False),
+    "gmsh": ((), _LINEAR, None, False),
+    "su2": ((".su2",), ("line", "triangle", "quad") + _VOLUME, None, False),
+    "cgns": ((".cgns",), ("tetra",), 3, True),
+    "med": ((".med",), _LINEAR[1:], None, True),
+    "medit": ((".mesh", ".meshb"), _LINEAR[1:], None, False),
+    "nastran": ((".bdf", ".fem", ".nas"), _LINEAR[1:], None, False),
+    "avsucd": ((".avs",), _LINEAR[1:], None, False),
+    "abaqus": ((".inp",), _LINEAR[1:-1], None, False),
+    "stl": ((".stl",), ("triangle",), None, False),
+    "off": ((".off",), ("triangle",), None, False),
+    "obj": ((".obj",), ("triangle", "quad"), 3, False),
+    "ply": ((".ply",), ("line", "triangle", "quad"), 3, False),
+}
+
+_EXTENSIONS = {ext: fmt for fmt, (exts, *_) in WRITERS.items() for ext in exts}
 
 
 def _meshio():
@@ -118,13 +152,102 @@ def _su2_compatible(meshio, mesh):
     return out
 
 
+def mesh_format(path, file_format=None):
+    """Return the meshio format omffd writes for ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file; its extension names the format (``.msh`` is Gmsh 2.2, which holds
+        several cell types without Gmsh 4.1's entity tags; ``file_format="gmsh"`` gives 4.1).
+    file_format : str, optional
+        A format name of :data:`WRITERS` instead.
+
+    Returns
+    -------
+    str
+        The meshio format name.
+
+    Raises
+    ------
+    ValueError
+        If the extension (or ``file_format``) is not one of :data:`WRITERS`; the message
+        names the file and lists the known extensions.
+    """
+    name = os.fspath(path)
+    if file_format is not None:
+        if file_format not in WRITERS:
+            raise ValueError(f"cannot write {name}: unknown mesh format {file_format!r}; "
+                             f"known formats: {', '.join(WRITERS)}")
+        return file_format
+    ext = os.path.splitext(name)[1].lower()
+    if ext not in _EXTENSIONS:
+        what = f"unknown mesh extension {ext!r}" if ext else "no extension"
+        raise ValueError(f"cannot write {name}: {what}; known mesh extensions: "
+                         f"{' '.join(_EXTENSIONS)}")
+    return _EXTENSIONS[ext]
+
+
+def check_mesh_output(path, cell_types=(), point_dim=3, file_format=None):
+    """Check, before any work, that a mesh with these cells can be written to ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file.
+    cell_types : sequence of str
+        The mesh's meshio cell types (``"triangle"``, ``"tetra"``, ...).
+    point_dim : {2, 3}
+        Number of coordinates stored per point.
+    file_format : str, optional
+        A meshio format name instead of the extension's.
+
+    Returns
+    -------
+    str
+        The meshio format name.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming ``path``: unknown extension, a cell type the format's
+        writer would drop (e.g. quads in STL), a point dimension it cannot hold, a missing
+        optional package, or a directory that is missing or read-only.
+    """
+    name = os.fspath(path)
+    fmt = mesh_format(name, file_format)
+    _, keeps, needs_dim, needs_h5py = WRITERS[fmt]
+    types = list(dict.fromkeys(str(t) for t in cell_types))
+    if keeps is not None:
+        lost = [t for t in types if t not in keeps]
+        if lost:
+            raise ValueError(f"cannot write {name}: the {fmt} format holds only "
+                             f"{', '.join(keeps)} cells, not {', '.join(lost)}")
+    if fmt == "su2" and types:
+        interior = ("triangle", "quad") if point_dim == 2 else _VOLUME
+        if not any(t in interior for t in types):
+            raise ValueError(f"cannot write {name}: a {point_dim}-D su2 mesh needs "
+                             f"{', '.join(interior)} cells ({', '.join(types)} are only "
+                             "boundary markers there)")
+    if needs_dim is not None and point_dim != needs_dim:
+        raise ValueError(f"cannot write {name}: the {fmt} format needs {needs_dim}-D points, "
+                         f"the mesh has {point_dim}-D points")
+    if needs_h5py and importlib.util.find_spec("h5py") is None:
+        raise ImportError(f"writing {name} ({fmt}) needs h5py, which is not installed; "
+                          "install the 'mesh' extra: pip install omffd[mesh]")
+    check_writable(name)
+    return fmt
+
+
 def write_mesh(path, mesh, *, file_format=None, **kwargs):
     """Write an unstructured mesh file atomically.
 
     Parameters
     ----------
     path : str or os.PathLike
-        Target file; the format is told from its extension unless ``file_format`` is given.
+        Target file; the format is told from its extension unless ``file_format`` is given
+        (see :data:`WRITERS`). A new file gets the usual mode, a replaced one keeps its mode;
+        a symbolic link is followed.
     mesh : meshio.Mesh or tuple
         A meshio mesh, or ``(points, cells)`` with ``points`` (N, dim) and ``cells`` a dict
         ``{"tetra": (n, 4) array, ...}`` or a list of ``(cell_type, connectivity)`` pairs.
@@ -136,33 +259,26 @@ def write_mesh(path, mesh, *, file_format=None, **kwargs):
     Raises
     ------
     ImportError
-        If meshio is not installed (the message names the ``mesh`` extra).
+        If meshio (or, for CGNS, MED and XDMF, h5py) is not installed (the message names the
+        ``mesh`` extra).
     TypeError
         If ``mesh`` is neither a meshio.Mesh nor a ``(points, cells)`` tuple.
     ValueError
-        If meshio cannot write the mesh in that format; the message names the file. The
-        target is left as it was.
+        If the format is unknown, cannot hold the mesh's cells (checked before writing, see
+        :func:`check_mesh_output`) or meshio fails; the message names the file (never the
+        temporary one). The target is left as it was.
     """
     meshio = _meshio()
     mesh = _as_mesh(meshio, mesh)
     name = os.fspath(path)
-    directory, base = os.path.split(os.path.abspath(name))
-    if not os.path.isdir(directory):
-        raise FileNotFoundError(f"directory {directory!r} of mesh file {name!r} does not exist")
-    # keep the full extension (e.g. ".vtu") so meshio infers the same format for the temp file
-    ext = base[base.index("."):] if "." in base.lstrip(".") else ""
-    if file_format == "su2" or (file_format is None and ext.lower().endswith(".su2")):
+    fmt = check_mesh_output(name, [c.type for c in mesh.cells],
+                            int(mesh.points.shape[1]), file_format)
+    if fmt == "su2":
         mesh = _su2_compatible(meshio, mesh)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.", suffix=ext)
-    os.close(fd)
-    try:
+    target = AtomicFile(name, suffix=os.path.splitext(name)[1])
+    with target as tmp:
         try:
-            meshio.write(tmp, mesh, file_format=file_format, **kwargs)
+            meshio.write(tmp, mesh, file_format=fmt, **kwargs)
         except Exception as exc:  # meshio raises WriteError, KeyError, ValueError, ... by format
-            raise ValueError(
-                f"cannot write mesh file {name!r}: {type(exc).__name__}: {exc}"
-            ) from exc
-        os.replace(tmp, name)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+            raise ValueError(f"cannot write mesh file {name!r}: {type(exc).__name__}: "
+                             f"{target.hide(str(exc))}") from exc

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from omffd.io.plot3d import Plot3DGrid, read_plot3d, write_plot3d
+from omffd.io import Plot3DGrid, read_plot3d, write_plot3d
 
 
 def make_blocks(dim, nblocks, seed=0):

@@ -1,0 +1,164 @@
+"""Safe file output: check a target up front, then replace it atomically, keeping its mode.
+
+Every writer of :mod:`omffd.io` goes through :class:`AtomicFile`: the content is written to a
+hidden temporary file in the target's directory and renamed over the target only once it is
+complete and on disk, so a failed or interrupted write leaves an existing file as it was and
+no partial file behind. The file gets the permissions a plain ``open(path, "w")`` would give
+it: a new file the usual mode (``0o666`` less the umask), a replaced file its old mode (and,
+where the process may, its old owner and group). A target that is a symbolic link is followed:
+the file it points to is replaced and the link stays.
+
+Examples
+--------
+>>> import os, tempfile
+>>> path = os.path.join(tempfile.mkdtemp(), "notes.txt")
+>>> with AtomicFile(path) as tmp:
+...     with open(tmp, "w") as f:
+...         _ = f.write("hello")
+>>> open(path).read(), os.listdir(os.path.dirname(path))
+('hello', ['notes.txt'])
+"""
+
+import logging
+import os
+import stat
+import tempfile
+
+__all__ = ["AtomicFile", "check_writable"]
+
+_log = logging.getLogger(__name__)
+
+
+def _umask():
+    """Return the process umask (without changing it for longer than a call)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def check_writable(path):
+    """Check that a file can be written at ``path``; return the file that will be replaced.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file (it may exist, or be a symbolic link to a file).
+
+    Returns
+    -------
+    str
+        The real path of the file to write (symbolic links resolved).
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming ``path`` if its directory does not exist, is not a
+        directory or is not writable, or if ``path`` is an existing directory, other
+        non-regular file or read-only file.
+    """
+    name = os.fspath(path)
+    target = os.path.realpath(name)
+    directory = os.path.dirname(target)
+    if os.path.isdir(target):
+        raise ValueError(f"cannot write {name}: it is a directory")
+    if os.path.lexists(target) and not os.path.isfile(target):
+        raise ValueError(f"cannot write {name}: it exists and is not a regular file")
+    if os.path.isfile(target) and not os.access(target, os.W_OK):
+        raise ValueError(f"cannot write {name}: the file is read-only")
+    if not os.path.exists(directory):
+        raise ValueError(f"cannot write {name}: directory {directory} does not exist")
+    if not os.path.isdir(directory):
+        raise ValueError(f"cannot write {name}: {directory} is not a directory")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write {name}: directory {directory} is not writable")
+    return target
+
+
+class AtomicFile:
+    """Context manager giving a temporary path that replaces ``path`` on success.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target file. Its directory must exist and be writable (see
+        :func:`check_writable`, called here).
+    suffix : str, optional
+        Ending of the temporary file's name, e.g. ``".vtu"`` for writers that tell the format
+        from the extension. The temporary file is ``.<name>.<random><suffix>`` in the
+        target's directory.
+
+    Attributes
+    ----------
+    path : str
+        The target as given.
+    target : str
+        The file that is replaced (``path`` with symbolic links resolved).
+    tmp : str or None
+        The temporary file while the ``with`` block runs.
+
+    Notes
+    -----
+    On leaving the block normally the temporary file is flushed to disk, given its mode, and
+    renamed over the target with :func:`os.replace` (atomic on POSIX and Windows). On an
+    exception it is removed and the exception propagates; the target is untouched.
+    """
+
+    def __init__(self, path, suffix=""):
+        self.path = os.fspath(path)
+        self.target = check_writable(self.path)
+        self.suffix = str(suffix)
+        self.tmp = None
+
+    def __enter__(self):
+        """Create the temporary file and return its path."""
+        directory, base = os.path.split(self.target)
+        fd, self.tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.", suffix=self.suffix)
+        os.close(fd)
+        return self.tmp
+
+    def __exit__(self, exc_type, exc, tb):
+        """Move the finished file into place, or remove it after an error."""
+        tmp, self.tmp = self.tmp, None
+        try:
+            if exc_type is None:
+                self._finish(tmp)
+        finally:
+            if os.path.lexists(tmp):
+                os.unlink(tmp)
+        return False
+
+    def hide(self, text):
+        """Return ``text`` with the temporary file's name replaced by the target's.
+
+        Writers use it on error messages of third-party libraries, so that users never see
+        the name of a temporary file.
+        """
+        if self.tmp is None:
+            return text
+        return text.replace(self.tmp, self.path).replace(os.path.basename(self.tmp),
+                                                          os.path.basename(self.path))
+
+    def _finish(self, tmp):
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        try:
+            old = os.stat(self.target)
+        except FileNotFoundError:
+            old = None
+        if old is None:
+            os.chmod(tmp, 0o666 & ~_umask())
+        else:
+            os.chmod(tmp, stat.S_IMODE(old.st_mode))
+            new = os.stat(tmp)
+            if hasattr(os, "chown") and (new.st_uid, new.st_gid) != (old.st_uid, old.st_gid):
+                try:
+                    os.chown(tmp, old.st_uid, old.st_gid)
+                except PermissionError:
+                    _log.debug("could not keep the owner of %s", self.path)
+        os.replace(tmp, self.target)
+        if os.name == "posix":  # make the rename itself durable
+            fd = os.open(os.path.dirname(self.target), os.O_RDONLY)
+            try:
+                os.fsync(fd)
+            finally:
+                os.close(fd)
