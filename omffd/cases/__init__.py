@@ -1,1 +1,41 @@
-"""Reference cases of the seed paper, used by the ``omffd demo`` command and the tests."""
+"""Reference cases of the seed paper and the case files of the ``omffd`` command.
+
+- :mod:`omffd.cases.airfoil`: the Section III verification case (``omffd demo airfoil``);
+- :mod:`omffd.cases.deform_case`: :class:`DeformCase`, the ``omffd deform`` case runner;
+- :mod:`omffd.cases.deform_schema`: its declared keys (:data:`SCHEMA`) and cross-key rules;
+- :mod:`omffd.cases.deform_space`: the space and manipulation a case builds;
+- :mod:`omffd.cases.case_schema`, :mod:`omffd.cases.case_type`: the schema machinery
+  (:class:`CaseSchema`, :class:`CaseType` and the value types);
+- :mod:`omffd.cases.case_mesh`: :class:`CaseMesh`, a mesh file read, measured and written.
+
+Every public name is importable from here; modules are imported on first use.
+"""
+
+import importlib
+
+_MODULES = {
+    "omffd.cases.airfoil": ("AirfoilCaseResult", "rigid_deviation", "section3_airfoil"),
+    "omffd.cases.case_mesh": ("CaseMesh", "is_plot3d"),
+    "omffd.cases.case_schema": ("REQUIRED", "CaseSchema", "Derived"),
+    "omffd.cases.case_type": ("CaseType", "boolean", "choice", "faces", "filename",
+                              "index_list", "integer", "number", "one_of", "points", "render",
+                              "symmetry_planes", "vector"),
+    "omffd.cases.deform_case": ("DeformCase",),
+    "omffd.cases.deform_schema": ("SCHEMA", "check_rules", "check_space"),
+    "omffd.cases.deform_space": ("build_manipulation", "build_space", "solve"),
+}
+_LAZY = {name: module for module, names in _MODULES.items() for name in names}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'omffd.cases' has no attribute {name!r}")
+
+
+def __dir__():
+    """List the public names and the submodules."""
+    return __all__ + [m.rsplit(".", 1)[1] for m in _MODULES]

@@ -1,279 +1,298 @@
-"""The ``omffd deform`` case file: read a mesh, deform it by direct manipulation, write it.
+"""The ``omffd deform`` case: read a mesh, deform it by direct manipulation, write it.
 
-A case is a TOML file; every key is documented in :data:`SCHEMA` (and by
-``omffd deform --help``). An unknown key or a missing file is an error that names it.
+A case is a TOML file whose every key is declared in :data:`omffd.cases.deform_schema.SCHEMA`
+(``omffd deform --help`` lists them). :meth:`DeformCase.from_toml` validates the whole file --
+types, shapes, ranges, the rules across keys and the files it names -- before anything is
+computed; :meth:`DeformCase.run` then checks the output path (never the input unless
+``in_place``, never an existing file unless ``overwrite``, a directory that exists and is
+writable, a format that holds the mesh's cells) before the first computation, and writes the
+result atomically.
+
+Examples
+--------
+>>> import os, tempfile
+>>> from omffd.io import write_plot3d
+>>> from omffd.mesh.airfoil_mesh import airfoil_omesh
+>>> folder = tempfile.mkdtemp()
+>>> write_plot3d(os.path.join(folder, "omesh.xyz"), [airfoil_omesh(ni=41, nj=11)])
+>>> case = os.path.join(folder, "case.toml")
+>>> with open(case, "w") as f:
+...     _ = f.write('''
+... [mesh]
+... input = "omesh.xyz"
+... [lattice]
+... lower = [-0.5, -0.5]
+... upper = [1.5, 0.5]
+... shape = [10, 10]
+... [[pilots]]
+... point = [0.0, 0.0]
+... displacement = [0.0, 0.05]
+... [[pilots]]
+... point = [1.0, 0.0]
+... displacement = [0.0, 0.0]
+... ''')
+>>> report = DeformCase.from_toml(case).run()
+>>> report["pilot_rmse"] < 1e-12, os.path.basename(report["output"])
+(True, 'omesh_deformed.xyz')
 """
 
 import os
 import pathlib
 import sys
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
+
+from omffd.cases.case_mesh import CaseMesh, is_plot3d
+from omffd.cases.deform_schema import SCHEMA, check_rules, check_space
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["DeformCase", "SCHEMA"]
+__all__ = ["DeformCase"]
 
-PLOT3D_SUFFIXES = (".xyz", ".x", ".p3d", ".g", ".grd", ".p2d")
+_STEPS = 5
 
-#: Every table and key of a case file, with its meaning.
-SCHEMA = {
-    "mesh": {
-        "input": "mesh file: Plot3D (.xyz .x .p3d .g .grd .p2d) or any meshio format "
-                 "(.vtu .vtk .su2 .msh ...)",
-        "output": "deformed mesh file (default: <input stem>_deformed<suffix>); never the input "
-                  "unless --in-place",
-        "dim": "2 or 3: dimension of the deformation (default: the lattice's); 2-D meshio "
-               "meshes with z = 0 are deformed in the plane",
-    },
-    "lattice": {
-        "file": "Plot3D file of the control net (a curvilinear lattice); or give lower/upper/shape",
-        "block": "block of the lattice file (default 0)",
-        "lower": "lower corner of a box lattice, [x, y(, z)]",
-        "upper": "upper corner of a box lattice",
-        "shape": "control points per direction, [n1, n2(, n3)]",
-        "degree": "B-spline degree (default 3)",
-        "basis": "'bspline' (default) or 'bernstein'",
-        "damping": "width of the damping band in parametric units (Eq. 35), default none",
-    },
-    "manipulation": {
-        "method": "'physics' (default, Eqs. 19-32) or 'linear' (Eq. 18)",
-        "energy": "'box' (default, Eq. 34) or 'mesh' (mesh nodes with control volumes, Eq. 39)",
-        "stiffness_exponent": "p of E_i = E0 (V0 / V_i)^p (Eq. 38) with energy = 'mesh' "
-                              "(default 1)",
-        "poisson": "Poisson ratio (default 0.25)",
-        "freeze": "'all' or a list of lattice faces ('i-', 'i+', 'j-', 'j+', 'k-', 'k+') that "
-                  "do not move",
-        "symmetry": "[axis, value]: symmetry plane, e.g. ['y', 0.0]",
-        "regularization": "small norm term added to the energy (default 0)",
-    },
-    "pilots": {
-        "point": "pilot point [x, y(, z)] (one [[pilots]] table per pilot)",
-        "displacement": "its displacement",
-        "mask": "which components are prescribed, e.g. [false, true] (default all)",
-    },
-    "constraints": {
-        "type": "'area' (closed 2-D curve), 'thickness' (two points) or 'volume' (closed "
-                "triangle surface file)",
-        "curve": "area: the curve's points [[x, y], ...], in order",
-        "a": "thickness: first point",
-        "b": "thickness: second point",
-        "surface": "volume: a meshio file with a closed, outward-oriented triangle surface",
-        "target": "value to hold (default: the original value)",
-    },
-}
-
-_TABLES_OF_TABLES = ("pilots", "constraints")
+#: The keys that set the dimension of the space, checked before the others.
+_SPACE_KEYS = {"lattice": ("file", "block", "lower"), "rbf": ("centres", "centres_file")}
 
 
-def _check_keys(data, path):
-    for table, value in data.items():
-        if table not in SCHEMA:
-            raise ValueError(f"{path}: unknown table [{table}]; known tables: "
-                             f"{', '.join(SCHEMA)}")
-        entries = value if table in _TABLES_OF_TABLES else [value]
-        if table in _TABLES_OF_TABLES and not isinstance(value, list):
-            raise ValueError(f"{path}: write [[{table}]] (an array of tables), not [{table}]")
-        for j, entry in enumerate(entries):
-            for key in entry:
-                if key not in SCHEMA[table]:
-                    where = f"{table}[{j}]" if table in _TABLES_OF_TABLES else table
-                    raise ValueError(f"{path}: unknown key '{key}' in [{where}]; known keys: "
-                                     f"{', '.join(SCHEMA[table])}")
+def _where(source, table, key, index=None):
+    return f"{source}: {SCHEMA.heading(table, index)} {key}"
 
 
-def _file(base, name, what):
+def _existing(folder, name, where):
+    """Return the file ``name`` (relative to ``folder``), which must exist."""
     p = pathlib.Path(name)
-    if not p.is_absolute():
-        p = base / p
+    p = p if p.is_absolute() else folder / p
     if not p.is_file():
-        raise ValueError(f"{what} file not found: {p}")
+        raise ValueError(f"{where}: {'is a directory' if p.is_dir() else 'file not found'}: {p}")
     return p
 
 
-@dataclass
-class _Mesh:
-    """Points of a mesh file and what is needed to write them back."""
+def _resolve_space(kind, values, source, folder):
+    """Return the dimension and the control net or centres (``None`` for a box)."""
+    if kind == "lattice box":
+        return len(values["lattice"]["lower"]), None
+    if kind == "lattice file":
+        from omffd.io.plot3d_reader import read_plot3d
 
-    points: np.ndarray
-    kind: str  # "plot3d" or "meshio"
-    grid: object = None
-    mesh: object = None
-    dim3: int = 0  # meshio: number of stored coordinates
+        where = _where(source, "lattice", "file")
+        lattice_file = _existing(folder, values["lattice"]["file"], where)
+        try:
+            grid = read_plot3d(lattice_file)
+        except ValueError as err:
+            raise ValueError(f"{where}: {err}") from None
+        block = values["lattice"]["block"]
+        if block >= len(grid):
+            raise ValueError(f"{_where(source, 'lattice', 'block')}: expected an integer in "
+                             f"0..{len(grid) - 1} ({lattice_file.name} has {len(grid)} "
+                             f"blocks), got {block}")
+        return grid.dim, grid.blocks[block]
+    if kind == "rbf centres":
+        pts = np.array(values["rbf"]["centres"], dtype=float)
+        return pts.shape[1], pts
+    where = _where(source, "rbf", "centres_file")
+    pts = _read_centres(_existing(folder, values["rbf"]["centres_file"], where), where)
+    return pts.shape[1], pts
 
-    def blocks(self, points):
-        """Split (N, k) points into the file's blocks; missing coordinates are kept."""
-        out, s = [], 0
-        for b in self.grid.blocks:
-            size = int(np.prod(b.shape[:-1]))
-            blk = b.copy()
-            blk[..., : points.shape[1]] = points[s : s + size].reshape(
-                b.shape[:-1] + (points.shape[1],))
-            out.append(blk)
-            s += size
-        return out
+
+def _read_centres(path, where):
+    """Centres from a Plot3D grid, a meshio mesh or a text file of one point a line."""
+    suffix = path.suffix.lower()
+    try:
+        if suffix in (".txt", ".csv"):
+            pts = np.loadtxt(path, delimiter="," if suffix == ".csv" else None, ndmin=2)
+        else:
+            pts = CaseMesh.read(path).points
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3) or len(pts) < 2:
+        raise ValueError(f"{where}: expected at least 2 points of 2 or 3 coordinates in "
+                         f"{path.name}, got an array of shape {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise ValueError(f"{where}: {path.name} holds non-finite coordinates")
+    if pts.shape[1] == 3 and np.all(pts[:, 2] == 0.0):
+        pts = pts[:, :2]  # a planar file (VTU stores z = 0): 2-D centres
+    return pts
 
 
-@dataclass
 class DeformCase:
-    """A deformation case read from a TOML file.
+    """A validated deformation case.
 
-    Use :meth:`from_toml` and :meth:`run`.
+    Use :meth:`from_toml`, then :meth:`run`.
+
+    Attributes
+    ----------
+    path : pathlib.Path
+        The case file; relative file names in it are relative to its folder.
+    values : dict
+        The checked values of every table and key (defaults filled in).
+    dim : {2, 3}
+        Dimension of the deformation space.
+    input : pathlib.Path
+        The mesh file.
+    space_points : ndarray or None
+        The control net (``(*shape, dim)``) of a lattice file or the ``(n, dim)`` RBF
+        centres; ``None`` for a box lattice.
+    report : dict
+        The report of the last :meth:`run`.
     """
 
-    path: pathlib.Path
-    data: dict
-    report: dict = field(default_factory=dict)
+    def __init__(self, path, source, data, values, space_kind, dim, space_points):
+        self.path, self.source, self._data, self.values = path, source, data, values
+        self.space_kind, self.dim, self.space_points = space_kind, dim, space_points
+        self.input = self.file("mesh", "input")
+        self.report = {}
 
     @classmethod
     def from_toml(cls, path):
-        """Read and check a case file (keys and files; no computation)."""
+        """Read and validate a case file: every key, the rules across keys, the input files.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The TOML case file.
+
+        Returns
+        -------
+        DeformCase
+
+        Raises
+        ------
+        ValueError
+            The first problem, in one line starting with the case file's name.
+        """
+        source = os.fspath(path)
         path = pathlib.Path(path)
         if not path.is_file():
-            raise ValueError(f"case file not found: {path}")
+            what = "is a directory" if path.is_dir() else "not found"
+            raise ValueError(f"{source}: case file {what}")
         try:
-            data = tomllib.loads(path.read_text())
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError:
+            raise ValueError(f"{source}: not a UTF-8 text file") from None
         except tomllib.TOMLDecodeError as err:
-            raise ValueError(f"{path}: not valid TOML: {err}") from err
-        _check_keys(data, path)
-        for table in ("mesh", "pilots"):
-            if table not in data:
-                raise ValueError(f"{path}: the [{table}] table is required")
-        if "input" not in data["mesh"]:
-            raise ValueError(f"{path}: [mesh] needs 'input'")
-        if "lattice" not in data:
-            raise ValueError(f"{path}: the [lattice] table is required")
-        case = cls(path, data)
-        case.input = _file(path.parent, data["mesh"]["input"], "mesh input")
+            raise ValueError(f"{source}: not valid TOML: {err}") from None
+        values = SCHEMA.check(data, source, only=_SPACE_KEYS)
+        kind = check_space(data, values, source)
+        dim, space_points = _resolve_space(kind, values, source, path.parent)
+        values = SCHEMA.check(data, source, dim=dim)
+        case = cls(path, source, data, values, kind, dim, space_points)
+        shape = case._shape()
+        n = int(np.prod(shape)) if shape is not None else len(space_points)
+        check_rules(data, values, source, dim, shape=shape, n=n)
+        for j, c in enumerate(values["constraints"]):
+            if c["surface"] is not None:
+                case.file("constraints", "surface", j)
         return case
 
-    # ------------------------------------------------------------------ pieces
+    # ------------------------------------------------------------------ set-up
+    def file(self, table, key, index=None):
+        """Return the existing file named by a key (relative to the case file's folder).
+
+        Parameters
+        ----------
+        table, key : str
+            Where the file name is, e.g. ``("mesh", "input")``.
+        index : int, optional
+            Entry of an array of tables (``[[constraints]]``).
+
+        Returns
+        -------
+        pathlib.Path
+
+        Raises
+        ------
+        ValueError
+            If the file does not exist (the message names the key and the path).
+        """
+        entry = self.values[table][index] if index is not None else self.values[table]
+        return _existing(self.path.parent, entry[key], _where(self.source, table, key, index))
+
+    def _shape(self):
+        if self.space_kind == "lattice box":
+            return self.values["lattice"]["shape"]
+        if self.space_kind == "lattice file":
+            return self.space_points.shape[:-1]
+        return None
+
+    # ------------------------------------------------------------------ output
     def output_path(self, in_place=False):
-        """Where the deformed mesh goes."""
+        """Where the deformed mesh goes (the input when ``in_place``)."""
         if in_place:
             return self.input
-        out = self.data["mesh"].get("output")
+        out = self.values["mesh"]["output"]
         if out is None:
             return self.input.with_name(self.input.stem + "_deformed" + self.input.suffix)
         p = pathlib.Path(out)
         return p if p.is_absolute() else self.path.parent / p
 
-    def _read_mesh(self):
-        if self.input.suffix.lower() in PLOT3D_SUFFIXES:
-            from omffd.io.plot3d import read_plot3d
+    def _inputs(self):
+        """Every file the case reads, with what it is."""
+        files = [(self.path, "the case file")]
+        if self.space_kind == "lattice file":
+            files.append((self.file("lattice", "file"), "the lattice file"))
+        if self.space_kind == "rbf file":
+            files.append((self.file("rbf", "centres_file"), "the centres file"))
+        for j, c in enumerate(self.values["constraints"]):
+            if c["surface"] is not None:
+                files.append((self.file("constraints", "surface", j),
+                              f"the surface of constraint {j}"))
+        return files
 
-            grid = read_plot3d(self.input)
-            pts = np.concatenate([b.reshape(-1, b.shape[-1]) for b in grid.blocks])
-            return _Mesh(pts, "plot3d", grid=grid)
-        from omffd.io.meshio_io import read_mesh
+    def check_output(self, in_place=False, overwrite=False):
+        """Check the output path before any work; return it.
 
-        mesh = read_mesh(self.input)
-        return _Mesh(np.asarray(mesh.points, dtype=float), "meshio", mesh=mesh,
-                     dim3=mesh.points.shape[1])
+        Parameters
+        ----------
+        in_place : bool
+            Write the input mesh file (atomically); ``[mesh] output`` must then be absent or
+            name the input.
+        overwrite : bool
+            Allow replacing an existing output file (never an input).
 
-    def _lattice(self):
-        from omffd.lattice.lattice import Lattice
+        Returns
+        -------
+        pathlib.Path
 
-        lat = self.data["lattice"]
-        kw = dict(degree=lat.get("degree"), basis=lat.get("basis", "bspline"),
-                  damping=lat.get("damping"))
-        if "file" in lat:
-            lattice_file = _file(self.path.parent, lat["file"], "lattice")
-            if any(k in lat for k in ("lower", "upper", "shape")):
-                raise ValueError(f"{self.path}: [lattice] takes 'file' or lower/upper/shape, "
-                                 "not both")
-            return Lattice.from_plot3d(lattice_file, block=lat.get("block", 0), **kw)
-        missing = [k for k in ("lower", "upper", "shape") if k not in lat]
-        if missing:
-            raise ValueError(f"{self.path}: [lattice] needs 'file' or lower, upper and shape; "
-                             f"missing {', '.join(missing)}")
-        return Lattice.box(lat["lower"], lat["upper"], lat["shape"], **kw)
+        Raises
+        ------
+        ValueError
+            One line naming the paths at fault: the output is the input (by any name:
+            relative, absolute, symbolic or hard link) without ``in_place``, or another input
+            of the case; it exists without ``overwrite``; its directory is missing or
+            read-only; its extension is unknown or of the other file family.
+        """
+        out = self.output_path(in_place)
+        given = self.values["mesh"]["output"]
+        if in_place and given is not None:
+            named = self.output_path(False)
+            if not (named.exists() and os.path.samefile(named, self.input)):
+                raise ValueError(f"--in-place writes the input {self.input}, but [mesh] output "
+                                 f"names {named}: drop one of them")
+        if out.exists():
+            if not in_place and os.path.samefile(out, self.input):
+                raise ValueError(f"output {out} is the input mesh {self.input} (the same file):"
+                                 " only --in-place may write the input")
+            for path, what in self._inputs():
+                if os.path.samefile(out, path):
+                    raise ValueError(f"output {out} is {what} {path} (the same file): choose "
+                                     "another [mesh] output")
+            if not (in_place or overwrite):
+                raise ValueError(f"output file exists: {out} (pass --overwrite to replace it)")
+        if is_plot3d(self.input) and not is_plot3d(out):
+            raise ValueError(f"cannot write {out}: a Plot3D input is written as Plot3D "
+                             f"(output extension {self.input.suffix}, for example)")
+        if not is_plot3d(self.input):
+            from omffd.io.meshio_io import mesh_format
 
-    def _points_in(self, mesh, dim):
-        pts = mesh.points
-        if pts.shape[1] == dim:
-            return pts
-        if pts.shape[1] == 3 and dim == 2:
-            if np.any(pts[:, 2] != 0.0):
-                raise ValueError(f"{self.input}: a 2-D lattice needs a planar mesh (z = 0)")
-            return pts[:, :2]
-        raise ValueError(f"{self.input}: mesh points are {pts.shape[1]}-D, the lattice {dim}-D")
+            mesh_format(out)
+        from omffd.io.atomic_file import check_writable
 
-    def _quality(self, mesh, points):
-        from omffd.mesh.quality import cell_quality, structured_quality
-
-        reports = []
-        if mesh.kind == "plot3d":
-            for b in mesh.blocks(points):
-                if b.ndim == 4 and b.shape[2] == 1 and points.shape[1] == 2:
-                    b = b[:, :, 0, :2]  # a 2-D grid stored as one k layer
-                if b.ndim - 1 == b.shape[-1] and min(b.shape[:-1]) > 1:
-                    reports.append(structured_quality(b))
-        else:
-            dim = points.shape[1]
-            for block in mesh.mesh.cells:
-                if block.type in ("triangle", "quad") and dim == 2 or \
-                        block.type in ("tetra", "hexahedron") and dim == 3:
-                    reports.append(cell_quality(points, block.data, block.type))
-        return reports
-
-    def _energy(self, mesh, points, space):
-        from omffd.manipulation.energy import EnergyDomain
-
-        man = self.data.get("manipulation", {})
-        kind = man.get("energy", "box")
-        if kind == "box":
-            return "box"
-        if kind != "mesh":
-            raise ValueError(f"{self.path}: [manipulation] energy must be 'box' or 'mesh', got "
-                             f"{kind!r}")
-        from omffd.mesh.volumes import control_volumes, structured_control_volumes
-
-        if mesh.kind == "plot3d":
-            blocks = [b[:, :, 0, :2] if b.ndim == 4 and points.shape[1] == 2 else b
-                      for b in mesh.blocks(points)]
-            vols = np.concatenate([np.abs(structured_control_volumes(b)).ravel()
-                                   for b in blocks])
-        else:
-            vols = np.zeros(points.shape[0])
-            for block in mesh.mesh.cells:
-                if block.type in ("triangle", "quad", "tetra", "hexahedron"):
-                    vols += np.abs(control_volumes(points, block.data, block.type))
-        keep = vols > 0
-        return EnergyDomain.mesh_nodes(points[keep], vols[keep],
-                                       p=float(man.get("stiffness_exponent", 1.0)))
-
-    def _constraints(self):
-        from omffd.manipulation.constraints import (
-            AreaConstraint,
-            ThicknessConstraint,
-            VolumeConstraint,
-        )
-
-        out = []
-        for j, c in enumerate(self.data.get("constraints", [])):
-            kind = c.get("type")
-            target = c.get("target")
-            if kind == "area":
-                out.append(AreaConstraint(c["curve"], target))
-            elif kind == "thickness":
-                out.append(ThicknessConstraint(c["a"], c["b"], target))
-            elif kind == "volume":
-                from omffd.io.meshio_io import read_mesh
-
-                surf = read_mesh(_file(self.path.parent, c["surface"], "volume surface"))
-                tri = [b.data for b in surf.cells if b.type == "triangle"]
-                if not tri:
-                    raise ValueError(f"{self.path}: constraints[{j}] surface has no triangles")
-                out.append(VolumeConstraint(surf.points, np.vstack(tri), target))
-            else:
-                raise ValueError(f"{self.path}: constraints[{j}] type must be 'area', "
-                                 f"'thickness' or 'volume', got {kind!r}")
+        check_writable(out)
         return out
 
     # ------------------------------------------------------------------ run
@@ -283,99 +302,74 @@ class DeformCase:
         Parameters
         ----------
         in_place : bool
-            Overwrite the input file (atomically).
+            Overwrite the input file (atomically, keeping its mode).
         overwrite : bool
             Allow replacing an existing output file.
         strict : bool
-            Raise a ValueError instead of warning when the deformation inverts cells.
+            Raise a ValueError, writing nothing, when the deformation inverts cells (else
+            the report counts them).
         progress : callable, optional
             ``progress(step, total, message)`` called before each step.
+
+        Returns
+        -------
+        dict
+            ``input``, ``output``, ``points``, ``outside_space``, ``pilot_rmse``,
+            ``full_mode_s``, ``skip_mode_s``, ``iterations`` (corotational, else None),
+            ``new_inverted_cells``, ``quality_before``, ``quality_after``.
+
+        Raises
+        ------
+        ValueError
+            For an output that cannot be written (checked first), a mesh that does not fit
+            the space, a manipulation the library refuses (prefixed with the case file's
+            name), a deformation that overflows or, with ``strict``, inverts cells.
         """
-        from omffd.manipulation.direct_manipulation import DirectManipulation
+        from omffd.cases.deform_space import build_manipulation, build_space, solve
 
         say = progress or (lambda *a: None)
-        out_path = self.output_path(in_place)
-        if out_path.exists() and not (in_place or overwrite):
-            raise ValueError(f"output file exists: {out_path} (pass --overwrite to replace it)")
-        steps = 5
-        say(1, steps, f"reading {self.input.name}")
-        mesh = self._read_mesh()
-        say(2, steps, "building the lattice and embedding the mesh")
+        out = self.check_output(in_place, overwrite)
+        say(1, _STEPS, f"reading {self.input.name}")
+        mesh = CaseMesh.read(self.input)
+        mesh.check_output(out)
+        points = mesh.points_in(self.dim)
+        say(2, _STEPS, "full mode: space, energy, constraints, factorization")
         t0 = time.perf_counter()
-        space = self._lattice()
-        points = self._points_in(mesh, space.dim)
+        space = build_space(self)
+        dm = build_manipulation(self, space, mesh, points)
+        dX = np.array([p["displacement"] for p in self.values["pilots"]], dtype=float)
+        say(3, _STEPS, f"embedding {points.shape[0]} points")
         emb = space.embed(points)
-        pil = self.data["pilots"]
-        for j, p in enumerate(pil):
-            for key in ("point", "displacement"):
-                if key not in p:
-                    raise ValueError(f"{self.path}: pilots[{j}] needs '{key}'")
-        pilots = np.array([p["point"] for p in pil], dtype=float)
-        dX = np.array([p["displacement"] for p in pil], dtype=float)
-        mask = None
-        if any("mask" in p for p in pil):
-            mask = np.array([p.get("mask", [True] * space.dim) for p in pil], dtype=bool)
-        man = self.data.get("manipulation", {})
-        say(3, steps, "full mode: energy, constraints, factorization")
-        symmetry = man.get("symmetry")
-        dm = DirectManipulation(
-            space, pilots, method=man.get("method", "physics"),
-            energy=self._energy(mesh, points, space), poisson=man.get("poisson", 0.25),
-            freeze=man.get("freeze"), symmetry=tuple(symmetry) if symmetry else None,
-            constraints=self._constraints(), pilot_mask=mask,
-            regularization=man.get("regularization", 0.0))
         full = time.perf_counter() - t0
-        say(4, steps, "skip mode: solve and deform")
+        say(4, _STEPS, "skip mode: solve and deform")
         t0 = time.perf_counter()
-        dP = dm.solve(dX)
-        new = emb.deform(dP)
+        with np.errstate(all="ignore"):  # overflow is checked below, with a clear message
+            dP = solve(self, dm, dX)
+            new = emb.deform(dP)
         skip = time.perf_counter() - t0
-        before = self._quality(mesh, points)
-        after = self._quality(mesh, new)
-        inverted = []
-        for rb, ra in zip(before, after):
-            sign = np.sign(np.median(rb.jacobian)) or 1.0
-            inverted.append(int(np.count_nonzero(sign * ra.jacobian <= 0)
-                                - np.count_nonzero(sign * rb.jacobian <= 0)))
-        n_inv = int(sum(max(i, 0) for i in inverted))
+        if not (np.all(np.isfinite(dP)) and np.all(np.isfinite(new))):
+            raise ValueError(f"{self.source}: the deformation overflows (non-finite "
+                             "displacements): pilots very close together are pulled apart, "
+                             "or the displacements are far too large; nothing was written")
+        before, after = mesh.quality(points), mesh.quality(new)
+        n_inv = 0
+        for b, a in zip(before, after):  # a mesh of clockwise cells has negative Jacobians
+            sign = np.sign(np.median(b.jacobian)) or 1.0
+            n_inv += max(int(np.count_nonzero(sign * a.jacobian <= 0)
+                             - np.count_nonzero(sign * b.jacobian <= 0)), 0)
         self.report = {
-            "input": str(self.input), "output": str(out_path), "points": int(points.shape[0]),
-            "outside_lattice": emb.n_outside, "pilot_rmse": dm.pilot_rmse(dX, dP),
-            "full_mode_s": full, "skip_mode_s": skip, "new_inverted_cells": n_inv,
+            "input": str(self.input), "output": str(out), "points": int(points.shape[0]),
+            "outside_space": int(emb.n_outside), "pilot_rmse": float(dm.pilot_rmse(dX, dP)),
+            "full_mode_s": full, "skip_mode_s": skip,
+            "iterations": (len(dm.history) if self.values["manipulation"]["method"]
+                           == "corotational" else None),
+            "new_inverted_cells": int(n_inv),
             "quality_before": [r.summary() for r in before],
             "quality_after": [r.summary() for r in after],
         }
         if n_inv and strict:
             raise ValueError(f"the deformation inverts {n_inv} cells (--strict); nothing "
                              "was written")
-        say(5, steps, f"writing {out_path.name}")
-        self._write(mesh, new, out_path)
+        say(5, _STEPS, f"writing {out.name}")
+        mesh.write(out, new)
         return self.report
-
-    def _write(self, mesh, new, out_path):
-        if mesh.kind == "plot3d":
-            from omffd.io.plot3d import write_plot3d
-
-            write_plot3d(out_path, mesh.blocks(new), binary=mesh.grid.binary,
-                         precision=mesh.grid.precision, iblank=mesh.grid.iblank)
-            return
-        import meshio
-
-        from omffd.io.meshio_io import write_mesh
-
-        pts = np.array(mesh.mesh.points, dtype=float)
-        pts[:, : new.shape[1]] = new
-        out = meshio.Mesh(pts, [(c.type, c.data) for c in mesh.mesh.cells],
-                          point_data=mesh.mesh.point_data, cell_data=mesh.mesh.cell_data)
-        write_mesh(out_path, out)
-
-
-def schema_help():
-    """Return the case-file reference for ``omffd deform --help``."""
-    lines = ["case file keys (TOML):"]
-    for table, keys in SCHEMA.items():
-        head = f"[[{table}]]" if table in _TABLES_OF_TABLES else f"[{table}]"
-        lines.append(f"  {head}")
-        for key, text in keys.items():
-            lines.append(f"    {key:<20} {text}")
-    return os.linesep.join(lines)

@@ -83,7 +83,7 @@ def test_deform_mesh_energy_and_area_constraint(case_dir, capsys):
 def test_in_place_and_overwrite(case_dir, capsys):
     case = write_case(case_dir)
     assert main(["deform", str(case), "--quiet"]) == 0
-    assert main(["deform", str(case), "--quiet"]) == 2
+    assert main(["deform", str(case), "--quiet"]) == 1
     assert "output file exists" in capsys.readouterr().err
     assert main(["deform", str(case), "--quiet", "--overwrite"]) == 0
     before = (case_dir / "omesh.xyz").read_bytes()
@@ -93,7 +93,7 @@ def test_in_place_and_overwrite(case_dir, capsys):
 
 def test_strict_refuses_inverted_cells(case_dir, capsys):
     case = write_case(case_dir, method="linear", lift=0.4, man_extra="")
-    assert main(["deform", str(case), "--quiet", "--strict"]) == 2
+    assert main(["deform", str(case), "--quiet", "--strict"]) == 1
     assert "inverts" in capsys.readouterr().err
     assert not (case_dir / "omesh_deformed.xyz").exists()
     assert main(["deform", str(case), "--quiet"]) == 0
@@ -101,37 +101,51 @@ def test_strict_refuses_inverted_cells(case_dir, capsys):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(lattice_extra="shap = 3"), "unknown key 'shap' in \\[lattice\\]"),
-    (dict(extra="[solver]\ntol = 1"), "unknown table \\[solver\\]"),
-    (dict(mesh_extra='output = "o.xyz"\ncolour = 1'), "unknown key 'colour' in \\[mesh\\]"),
-    (dict(extra='[[constraints]]\ntype = "angle"'), "type must be 'area'"),
-    (dict(lattice_extra='file = "lat.xyz"'), "lattice file not found"),
-    (dict(man_extra='energy = "surface"'), "energy must be 'box' or 'mesh'"),
+    (dict(lattice_extra="shap = 3"),
+     r"case\.toml: \[lattice\] shap: unknown key \(did you mean shape\?\); known keys: file,"),
+    (dict(extra="[solver]\ntol = 1"), r"case\.toml: \[solver\]: unknown table; known tables: "),
+    (dict(mesh_extra='output = "o.xyz"\ncolour = 1'), r"\[mesh\] colour: unknown key"),
+    (dict(mesh_extra="dim = 2"), r"\[mesh\] dim: unknown key"),   # nothing read it: removed
+    (dict(extra='[[constraints]]\ntype = "angle"'),
+     r'\[constraints\]\[0\] type: expected one of "area", "thickness", "volume", got "angle"'),
+    (dict(lattice_extra='file = "lat.xyz"'),
+     r"\[lattice\] lower: a lattice is a file or a box"),
+    (dict(man_extra='energy = "surface"'),
+     r'\[manipulation\] energy: expected one of "box", "mesh", got "surface"'),
 ])
 def test_case_errors_name_the_key_or_file(case_dir, capsys, kwargs, message):
     case = write_case(case_dir, **kwargs)
-    assert main(["deform", str(case), "--quiet"]) == 2
+    assert main(["deform", str(case), "--quiet"]) == 1
     import re
 
-    assert re.search(message, capsys.readouterr().err)
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert err.count("\n") == 1 and "Traceback" not in err
 
 
 def test_missing_case_and_mesh_files(case_dir, capsys):
-    assert main(["deform", str(case_dir / "nope.toml")]) == 2
-    assert "case file not found" in capsys.readouterr().err
+    assert main(["deform", str(case_dir / "nope.toml")]) == 1
+    assert "nope.toml: case file not found" in capsys.readouterr().err
     case = write_case(case_dir)
     (case_dir / "omesh.xyz").unlink()
-    assert main(["deform", str(case)]) == 2
-    assert "mesh input file not found" in capsys.readouterr().err
+    assert main(["deform", str(case)]) == 1
+    assert "case.toml: [mesh] input: file not found: " in capsys.readouterr().err
+    lat = write_case(case_dir, name="lat.toml", lattice_extra='file = "lat.xyz"')
+    lat.write_text(lat.read_text().replace("lower = [-0.5, -0.5]\nupper = [1.5, 0.5]\n"
+                                           "shape = [10, 10]\n", ""))
+    assert main(["deform", str(lat)]) == 1
+    assert "lat.toml: [lattice] file: file not found: " in capsys.readouterr().err
 
 
 def test_help_documents_every_key():
-    from omffd.cases.deform_case import SCHEMA
+    from omffd.cases.deform_schema import SCHEMA
 
     root = pathlib.Path(__file__).resolve().parents[2]
-    out = subprocess.run([sys.executable, "-m", "omffd.cli", "deform", "--help"],
+    out = subprocess.run([sys.executable, "-m", "omffd", "deform", "--help"],
                          capture_output=True, text=True, cwd=root, timeout=60)
     assert out.returncode == 0
-    for table, keys in SCHEMA.items():
-        for key in keys:
-            assert key in out.stdout, (table, key)
+    for table in SCHEMA.tables:
+        section = out.stdout.split(SCHEMA.heading(table), 1)[1]
+        for key in SCHEMA.keys(table):
+            kind = SCHEMA.tables[table][key][1]
+            assert f"  {key} = {kind.describe()}" in section, (table, key)

@@ -1,0 +1,211 @@
+"""The mesh of a case: read from a Plot3D or meshio file, measured, written back.
+
+:class:`CaseMesh` hides the two file families from the case runner: it gives the points to
+deform, checks an output path before any work (extension, directory, and that the writer keeps
+every cell of this mesh), writes the deformed points with everything else of the input kept
+(blocks and iblank, cells and point/cell data), and measures cell quality and control volumes.
+"""
+
+import os
+
+import numpy as np
+
+from omffd.io.plot3d_grid import PLOT3D_SUFFIXES
+
+__all__ = ["CaseMesh", "is_plot3d"]
+
+#: Cells whose quality and control volumes are measured, by dimension of the deformation.
+_CELL_TYPES = {2: ("triangle", "quad"), 3: ("tetra", "hexahedron")}
+
+
+def is_plot3d(path):
+    """Whether ``path`` has a Plot3D extension."""
+    return os.path.splitext(os.fspath(path))[1].lower() in PLOT3D_SUFFIXES
+
+
+class CaseMesh:
+    """Points and cells of a mesh file.
+
+    Use :meth:`read`.
+
+    Attributes
+    ----------
+    path : str
+        The file read.
+    kind : {"plot3d", "meshio"}
+        The file family.
+    points : (N, k) ndarray
+        Every node (all blocks of a Plot3D grid, in order), as stored (``k`` = 2 or 3).
+    cell_types : list of str
+        meshio cell types (``[]`` for a Plot3D grid).
+    """
+
+    def __init__(self, path, kind, points, grid=None, mesh=None):
+        self.path, self.kind, self.grid, self.mesh = os.fspath(path), kind, grid, mesh
+        self.points = points
+        self.cell_types = [] if mesh is None else [c.type for c in mesh.cells]
+
+    @classmethod
+    def read(cls, path):
+        """Read a Plot3D grid (by extension) or any mesh meshio reads.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        CaseMesh
+        """
+        if is_plot3d(path):
+            from omffd.io.plot3d_reader import read_plot3d
+
+            grid = read_plot3d(path)
+            pts = np.concatenate([b.reshape(-1, b.shape[-1]) for b in grid.blocks])
+            return cls(path, "plot3d", pts, grid=grid)
+        from omffd.io.meshio_io import read_mesh
+
+        mesh = read_mesh(path)
+        return cls(path, "meshio", np.asarray(mesh.points, dtype=float), mesh=mesh)
+
+    # ------------------------------------------------------------------ points
+    def points_in(self, dim):
+        """Return the (N, dim) points a ``dim``-D space deforms.
+
+        A 2-D space takes the first two coordinates of 3-D points, which must then lie in the
+        plane z = 0.
+
+        Raises
+        ------
+        ValueError
+            If the points do not fit a ``dim``-D space; the message names the file.
+        """
+        pts = self.points
+        if pts.shape[1] == dim:
+            return pts
+        if pts.shape[1] == 3 and dim == 2:
+            off = np.flatnonzero(pts[:, 2] != 0.0)
+            if off.size:
+                raise ValueError(f"{self.path}: a 2-D space deforms planar meshes (z = 0); "
+                                 f"node {int(off[0])} has z = {pts[off[0], 2]:g}")
+            return pts[:, :2]
+        raise ValueError(f"{self.path}: the mesh points are {pts.shape[1]}-D, the space "
+                         f"{dim}-D")
+
+    def _blocks(self, points):
+        """Split deformed (N, dim) points into the grid's blocks (missing coordinates kept)."""
+        out, s = [], 0
+        for b in self.grid.blocks:
+            size = int(np.prod(b.shape[:-1]))
+            blk = b.copy()
+            blk[..., : points.shape[1]] = points[s : s + size].reshape(
+                b.shape[:-1] + (points.shape[1],))
+            out.append(blk)
+            s += size
+        return out
+
+    def _planar_blocks(self, points):
+        """Blocks as 2-D grids (ni, nj, 2) for a 2-D deformation, else as stored."""
+        blocks = self._blocks(points)
+        if points.shape[1] == 2:
+            blocks = [b[:, :, 0, :2] if b.ndim == 4 and b.shape[2] == 1 else b for b in blocks]
+        return blocks
+
+    # ------------------------------------------------------------------ output
+    def check_output(self, path):
+        """Check, before any work, that the deformed mesh can be written to ``path``.
+
+        Raises
+        ------
+        ValueError
+            One line naming ``path``: a Plot3D mesh needs a Plot3D extension; a meshio mesh
+            a format whose writer keeps all its cells; the directory must exist and be
+            writable.
+        """
+        if self.kind == "plot3d":
+            from omffd.io.plot3d_writer import check_plot3d_output
+
+            if not is_plot3d(path):
+                raise ValueError(f"cannot write {os.fspath(path)}: a Plot3D mesh is written "
+                                 f"as Plot3D ({' '.join(PLOT3D_SUFFIXES)})")
+            check_plot3d_output(path)
+        else:
+            from omffd.io.meshio_io import check_mesh_output
+
+            if is_plot3d(path):
+                raise ValueError(f"cannot write {os.fspath(path)}: a Plot3D file holds "
+                                 f"structured blocks, and {self.path} is an unstructured mesh")
+            check_mesh_output(path, self.cell_types, self.points.shape[1])
+
+    def write(self, path, new):
+        """Write the mesh with its points' first ``new.shape[1]`` coordinates replaced.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Output file (written atomically).
+        new : (N, dim) ndarray
+            Deformed points.
+        """
+        if self.kind == "plot3d":
+            from omffd.io.plot3d_writer import write_plot3d
+
+            write_plot3d(path, self._blocks(new), binary=self.grid.binary,
+                         precision=self.grid.precision, iblank=self.grid.iblank)
+            return
+        import meshio
+
+        from omffd.io.meshio_io import write_mesh
+
+        pts = np.array(self.mesh.points, dtype=float)
+        pts[:, : new.shape[1]] = new
+        out = meshio.Mesh(pts, [(c.type, c.data) for c in self.mesh.cells],
+                          point_data=self.mesh.point_data, cell_data=self.mesh.cell_data,
+                          field_data=self.mesh.field_data)
+        write_mesh(path, out)
+
+    # ------------------------------------------------------------------ measures
+    def quality(self, points):
+        """Corner-Jacobian quality of the cells that match the dimension of ``points``.
+
+        Parameters
+        ----------
+        points : (N, dim) ndarray
+
+        Returns
+        -------
+        list of omffd.mesh.quality.QualityReport
+        """
+        from omffd.mesh.quality import cell_quality, structured_quality
+
+        dim = points.shape[1]
+        if self.kind == "plot3d":
+            return [structured_quality(b) for b in self._planar_blocks(points)
+                    if b.ndim - 1 == b.shape[-1] == dim and min(b.shape[:-1]) > 1]
+        return [cell_quality(points, block.data, block.type) for block in self.mesh.cells
+                if block.type in _CELL_TYPES[dim]]
+
+    def control_volumes(self, points):
+        """Control volume of every node (zero for nodes of no cell of the right dimension).
+
+        Parameters
+        ----------
+        points : (N, dim) ndarray
+
+        Returns
+        -------
+        (N,) ndarray
+        """
+        from omffd.mesh.volumes import control_volumes, structured_control_volumes
+
+        dim = points.shape[1]
+        if self.kind == "plot3d":
+            vols = [np.abs(structured_control_volumes(b)).ravel() if b.shape[-1] == dim
+                    else np.zeros(int(np.prod(b.shape[:-1])))
+                    for b in self._planar_blocks(points)]
+            return np.concatenate(vols)
+        vols = np.zeros(points.shape[0])
+        for block in self.mesh.cells:
+            if block.type in _CELL_TYPES[dim]:
+                vols += np.abs(control_volumes(points, block.data, block.type))
+        return vols
