@@ -112,8 +112,29 @@ class CaseMesh:
         return blocks
 
     # ------------------------------------------------------------------ output
-    def check_output(self, path):
+    def _written_dim(self, path, dim):
+        """Point dimension written to ``path`` after a ``dim``-D deformation.
+
+        Points keep the dimension they were read with, except that a planar mesh deformed in
+        2-D goes to SU2 as a 2-D mesh (SU2 takes triangles and quads as the cells of 2-D
+        meshes only).
+        """
+        from omffd.io.meshio_io import mesh_format
+
+        stored = self.points.shape[1]
+        if dim == 2 and stored == 3 and mesh_format(path) == "su2":
+            return 2
+        return stored
+
+    def check_output(self, path, dim):
         """Check, before any work, that the deformed mesh can be written to ``path``.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The output file.
+        dim : {2, 3}
+            Dimension of the deformation.
 
         Raises
         ------
@@ -135,7 +156,7 @@ class CaseMesh:
             if is_plot3d(path):
                 raise ValueError(f"cannot write {os.fspath(path)}: a Plot3D file holds "
                                  f"structured blocks, and {self.path} is an unstructured mesh")
-            check_mesh_output(path, self.cell_types, self.points.shape[1])
+            check_mesh_output(path, self.cell_types, self._written_dim(path, dim))
 
     def write(self, path, new):
         """Write the mesh with its points' first ``new.shape[1]`` coordinates replaced.
@@ -159,6 +180,7 @@ class CaseMesh:
 
         pts = np.array(self.mesh.points, dtype=float)
         pts[:, : new.shape[1]] = new
+        pts = pts[:, : self._written_dim(path, new.shape[1])]
         out = meshio.Mesh(pts, [(c.type, c.data) for c in self.mesh.cells],
                           point_data=self.mesh.point_data, cell_data=self.mesh.cell_data,
                           field_data=self.mesh.field_data)

@@ -273,6 +273,8 @@ class DeformCase:
             if not (named.exists() and os.path.samefile(named, self.input)):
                 raise ValueError(f"--in-place writes the input {self.input}, but [mesh] output "
                                  f"names {named}: drop one of them")
+        if out.is_dir():
+            raise ValueError(f"cannot write {out}: it is a directory")
         if out.exists():
             if not in_place and os.path.samefile(out, self.input):
                 raise ValueError(f"output {out} is the input mesh {self.input} (the same file):"
@@ -289,6 +291,9 @@ class DeformCase:
         if not is_plot3d(self.input):
             from omffd.io.meshio_io import mesh_format
 
+            if is_plot3d(out):
+                raise ValueError(f"cannot write {out}: a Plot3D file holds structured blocks, "
+                                 f"and {self.input.name} is an unstructured mesh")
             mesh_format(out)
         from omffd.io.atomic_file import check_writable
 
@@ -331,8 +336,8 @@ class DeformCase:
         out = self.check_output(in_place, overwrite)
         say(1, _STEPS, f"reading {self.input.name}")
         mesh = CaseMesh.read(self.input)
-        mesh.check_output(out)
         points = mesh.points_in(self.dim)
+        mesh.check_output(out, self.dim)
         say(2, _STEPS, "full mode: space, energy, constraints, factorization")
         t0 = time.perf_counter()
         space = build_space(self)
