@@ -135,16 +135,16 @@ def build_manipulation(case, space, mesh, points):
               pilot_mask=mask)
     if man["method"] == "linear":
         constraints = _constraints(case)
-        return _library(case, "[manipulation]", lambda: DirectManipulation(
+        return _library(case, "direct manipulation", lambda: DirectManipulation(
             space, pilots, method="linear", constraints=constraints, **kw))
     energy = _energy(case, mesh, points)
     if man["method"] == "corotational":
         from omffd.manipulation.corotational import CorotationalManipulation
 
-        return _library(case, "[manipulation]", lambda: CorotationalManipulation(
+        return _library(case, "direct manipulation", lambda: CorotationalManipulation(
             space, pilots, energy=energy, poisson=man["poisson"], **kw))
     constraints = _constraints(case)
-    return _library(case, "[manipulation]", lambda: DirectManipulation(
+    return _library(case, "direct manipulation", lambda: DirectManipulation(
         space, pilots, method="physics", energy=energy, poisson=man["poisson"],
         constraints=constraints, regularization=man["regularization"], **kw))
 
@@ -164,6 +164,6 @@ def solve(case, dm, dX):
     """
     man = case.values["manipulation"]
     if man["method"] == "corotational":
-        return _library(case, "[manipulation]", lambda: dm.solve(
+        return _library(case, "direct manipulation", lambda: dm.solve(
             dX, tol=man["tolerance"], max_iter=man["max_iterations"]))
-    return _library(case, "[manipulation]", lambda: dm.solve(dX))
+    return _library(case, "direct manipulation", lambda: dm.solve(dX))

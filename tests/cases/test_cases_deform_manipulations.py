@@ -99,7 +99,7 @@ def test_corotational_iteration_limit_is_reported(folder, capsys):
     assert deform(LATTICE + '[manipulation]\nmethod = "corotational"\nmax_iterations = 1\n'
                   + pilots) == 1
     err = capsys.readouterr().err
-    assert err.startswith("omffd deform: error: case.toml: [manipulation]: the corotational "
+    assert err.startswith("omffd deform: error: case.toml: direct manipulation: the corotational "
                           "iterations did not converge in 1 steps")
 
 
