@@ -2,7 +2,7 @@
 
 Vectorized over points: every function takes ``x`` of shape (n, n_var) and returns arrays with
 one row per point. Multi-objective problems return ``f`` (n, 2); constrained ones return
-``(f, g)`` with ``g <= 0`` feasible, the convention of :func:`omffd.opt.nsga2.nsga2`.
+``(f, g)`` with ``g <= 0`` feasible, the convention of :func:`omffd.opt.genetic_algorithm.nsga2`.
 """
 
 import numpy as np

@@ -14,7 +14,6 @@ automatic adaptive parameterization the paper names as future work.
 import logging
 
 import numpy as np
-from openmdao.core.constants import _SetupStatus
 
 from omffd.opt.hierarchical_result import HierarchicalResult
 
@@ -140,7 +139,8 @@ class HierarchicalOptimization:
     ----------
     levels : sequence
         The first item is a callable returning the coarsest :class:`openmdao.api.Problem`
-        (driven by a ``SurrogateDriver``). Each later item is either a tuple
+        (driven by a ``SurrogateDriver``; set up by ``build`` or not: a problem that is not
+        set up yet is set up here). Each later item is either a tuple
         ``(build, mapping)`` -- ``build()`` returns the finer problem and ``mapping(x)`` maps
         the (n, n_var) unscaled designs of the previous level into it -- or a callable
         ``refine(previous_result) -> (build, mapping)`` that decides the next level from the
@@ -167,13 +167,15 @@ class HierarchicalOptimization:
 
     @staticmethod
     def _run_level(build, prior):
+        from omffd.opt.surrogate_driver import SurrogateDriver
+
         prob = build()
-        if prob._metadata["setup_status"] == _SetupStatus.PRE_SETUP:
-            prob.setup()
-        driver = prob.driver
-        if not hasattr(driver, "optimization_result"):
+        driver = getattr(prob, "driver", None)
+        if not isinstance(driver, SurrogateDriver):
             raise TypeError(f"The problem of a level must be driven by a SurrogateDriver, got "
                             f"{type(driver).__name__}.")
+        if prob.model.comm is None:  # the model's communicator is set by `setup`
+            prob.setup()
         if prior is not None:
             driver.options["prior_samples"] = prior
         prob.run_driver()

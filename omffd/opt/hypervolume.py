@@ -1,7 +1,7 @@
 """Exact hypervolume of a two-objective point set.
 
 The hypervolume (the area dominated by a front and bounded by a reference point) is the
-quality measure used to compare :func:`omffd.opt.nsga2.nsga2` with other multi-objective
+quality measure used to compare :func:`omffd.opt.genetic_algorithm.nsga2` with other multi-objective
 optimizers.
 """
 

@@ -12,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omffd.opt.expected_improvement import log_expected_improvement, log_probability_of_feasibility
-from omffd.opt.nsga2 import constraint_violation, nsga2
+from omffd.opt.acquisition import log_expected_improvement, log_probability_of_feasibility
+from omffd.opt.dominance import constraint_violation
+from omffd.opt.genetic_algorithm import nsga2
 
 __all__ = ["InfillResult", "infill_search"]
 

@@ -50,6 +50,13 @@ class SurrogateResult:
         Whether the run stopped on the EI criterion rather than on its budget.
     n_evaluations : int
         Model evaluations run by this driver (restarted and prior samples excluded).
+    feasibility_tol : float
+        Constraint violation (scaled) accepted as feasible.
+    failed : bool
+        True when no sample is feasible (``best_f`` is then ``inf``); ``message`` says why.
+    message : str
+        Outcome of the run: the best design, or why there is none, and what the model holds
+        at the end (see the driver's ``final_state`` option).
     """
 
     x: np.ndarray
@@ -71,6 +78,8 @@ class SurrogateResult:
     converged: bool = False
     n_evaluations: int = 0
     feasibility_tol: float = 1e-6
+    failed: bool = False
+    message: str = ""
 
     @property
     def feasible(self):

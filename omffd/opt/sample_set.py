@@ -12,7 +12,7 @@ __all__ = ["SampleSet"]
 
 
 class SampleSet:
-    """Samples of ``n_var`` design variables with one objective and ``n_con`` constraints.
+    """Samples of ``n_var`` design variables, ``n_obj`` objectives and ``n_con`` constraints.
 
     Parameters
     ----------
@@ -20,23 +20,38 @@ class SampleSet:
         Number of scalar design variables.
     n_con : int
         Number of scalar constraints.
+    n_obj : int
+        Number of objectives.
+
+    Attributes
+    ----------
+    x : (n, n_var) ndarray
+        Design points.
+    f : (n, n_obj) ndarray
+        Objectives, NaN for a failed sample.
+    c : (n, n_con) ndarray
+        Constraints, NaN for a failed sample.
+    success, source, cycle : (n,) ndarray
+        Success flag, origin and cycle of each sample (see :meth:`add`).
 
     Examples
     --------
     >>> s = SampleSet(2, 0)
     >>> s.add([0.0, 1.0], 3.0, [], True, "evaluated", 0)
     >>> len(s), s.f.tolist()
-    (1, [3.0])
+    (1, [[3.0]])
     """
 
-    def __init__(self, n_var, n_con):
+    def __init__(self, n_var, n_con, n_obj=1):
         if not isinstance(n_var, (int, np.integer)) or n_var < 1:
             raise ValueError(f"`n_var` must be an integer >= 1, got {n_var!r}.")
         if not isinstance(n_con, (int, np.integer)) or n_con < 0:
             raise ValueError(f"`n_con` must be an integer >= 0, got {n_con!r}.")
-        self.n_var, self.n_con = int(n_var), int(n_con)
+        if not isinstance(n_obj, (int, np.integer)) or n_obj < 1:
+            raise ValueError(f"`n_obj` must be an integer >= 1, got {n_obj!r}.")
+        self.n_var, self.n_con, self.n_obj = int(n_var), int(n_con), int(n_obj)
         self.x = np.zeros((0, self.n_var))
-        self.f = np.zeros(0)
+        self.f = np.zeros((0, self.n_obj))
         self.c = np.zeros((0, self.n_con))
         self.success = np.zeros(0, dtype=bool)
         self.source = np.zeros(0, dtype="<U9")
@@ -44,7 +59,7 @@ class SampleSet:
 
     def __len__(self):
         """Return the number of samples."""
-        return self.f.size
+        return self.x.shape[0]
 
     def add(self, x, f, c, success, source, cycle):
         """Append one sample; a sample with a non-finite response is marked failed.
@@ -53,8 +68,8 @@ class SampleSet:
         ----------
         x : (n_var,) array_like
             Design point.
-        f : float
-            Objective (NaN if the evaluation failed).
+        f : float or (n_obj,) array_like
+            Objective(s) (NaN if the evaluation failed).
         c : (n_con,) array_like
             Constraint values.
         success : bool
@@ -66,12 +81,13 @@ class SampleSet:
         """
         x = np.asarray(x, dtype=float).reshape(self.n_var)
         c = np.asarray(c, dtype=float).reshape(self.n_con)
-        f = float(np.asarray(f, dtype=float).reshape(-1)[0]) if np.size(f) else np.nan
-        ok = bool(success) and np.isfinite(f) and bool(np.all(np.isfinite(c)))
+        f = np.asarray(f, dtype=float).reshape(-1)
+        f = f if f.size == self.n_obj else np.full(self.n_obj, np.nan)
+        ok = bool(success) and bool(np.all(np.isfinite(f))) and bool(np.all(np.isfinite(c)))
         if not ok:
-            f, c = np.nan, np.full(self.n_con, np.nan)
+            f, c = np.full(self.n_obj, np.nan), np.full(self.n_con, np.nan)
         self.x = np.vstack([self.x, x])
-        self.f = np.r_[self.f, f]
+        self.f = np.vstack([self.f, f])
         self.c = np.vstack([self.c, c])
         self.success = np.r_[self.success, ok]
         self.source = np.append(self.source, np.array([source], dtype=self.source.dtype))
@@ -116,24 +132,23 @@ class SampleSet:
         return np.any(np.all(diff, axis=2), axis=1)
 
     @staticmethod
-    def read_recorder(paths, desvar_names, objective_name, constraint_names):
+    def read_recorder(paths, desvar_names, objective_names, constraint_names):
         """Read the driver cases of SQLite recorder files, unscaled.
 
         Parameters
         ----------
         paths : str or sequence of str
             Recorder files, read in order.
-        desvar_names, constraint_names : sequence of str
-            Names (as the driver knows them) of the design variables and constraints, in the
-            order of the flat vectors.
-        objective_name : str
-            Name of the objective.
+        desvar_names, objective_names, constraint_names : sequence of str
+            Names (as the driver knows them) of the design variables, objectives and
+            constraints, in the order of the flat vectors.
 
         Returns
         -------
         list of tuple
             ``(x, f, c, success)`` for every driver case, unscaled (driver units), flat
-            (``c`` is None if the case lacks a constraint).
+            (``f`` holds NaN for a missing objective, ``c`` is None if the case lacks a
+            constraint).
         """
         import openmdao.api as om
 
@@ -150,7 +165,8 @@ class SampleSet:
                                      f"{missing[0]!r}; it was written by another problem.")
                 x = np.concatenate([np.ravel(dvs[n]) for n in desvar_names])
                 objs = case.get_objectives(scaled=False)
-                f = np.ravel(objs[objective_name])[0] if objective_name in objs else np.nan
+                f = np.array([np.ravel(objs[n])[0] if n in objs else np.nan
+                              for n in objective_names])
                 cons = case.get_constraints(scaled=False)
                 c = [np.ravel(cons[n]) for n in constraint_names if n in cons]
                 if len(c) != len(constraint_names):

@@ -12,10 +12,13 @@ Restart: ``restart_from`` names the recorder file(s) of earlier runs of the same
 driver cases are read back and never re-evaluated, and the run records into its own recorder
 file. OpenMDAO truncates a recorder file when a new problem opens it, so the recorder of the
 restarted run must be a *different* file -- the driver refuses to run otherwise.
+
+At the end the model is left at the best design (option ``final_state``): the inputs and
+outputs copied when it was evaluated are put back, so ``prob.get_val(...)`` gives the optimum
+without a new evaluation. A run that finds no feasible design reports failure.
 """
 
 import logging
-import os
 import time
 import traceback
 
@@ -24,10 +27,14 @@ from openmdao.core.analysis_error import AnalysisError
 from openmdao.core.driver import Driver, RecordingDebugging
 from openmdao.utils.record_util import create_local_meta
 
+from omffd.opt.driver_layout import DriverLayout
+from omffd.opt.driver_options import declare_driver_options
 from omffd.opt.infill import infill_search
+from omffd.opt.initial_samples import add_prior_samples, add_restart_samples, initial_design
+from omffd.opt.model_state import ModelState
+from omffd.opt.progress_bar import ProgressBar
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import SampleSet
-from omffd.opt.scaling import driver_affine_scaling
 from omffd.opt.sobol import sobol_indices
 from omffd.opt.surrogate import KrigingSurrogate
 
@@ -64,64 +71,7 @@ class SurrogateDriver(Driver):
         self._case_meta = {"success": 1, "msg": ""}
 
     def _declare_options(self):
-        opt = self.options
-        opt.declare("n_initial", default=None, types=int, allow_none=True, lower=0,
-                    desc="Size of the initial Latin hypercube; default 10 per design variable "
-                         "(0 when prior_samples are given).")
-        opt.declare("doe_criterion", default="ese",
-                    values=("ese", "maximin", "center", "centermaximin", "correlation"),
-                    desc="SMT LHS criterion of the initial design.")
-        opt.declare("initial_cases", default=None, types=list, allow_none=True,
-                    desc="User initial design instead of the LHS: a list of dicts "
-                         "{design variable: unscaled value}.")
-        opt.declare("max_evaluations", default=100, types=int, lower=1,
-                    desc="Budget of model evaluations, restarted cases included.")
-        opt.declare("batch_size", default=4, types=int, lower=1,
-                    desc="Number of points added per infill cycle.")
-        opt.declare("max_cycles", default=None, types=int, allow_none=True, lower=0,
-                    desc="Largest number of infill cycles (None: until the budget).")
-        opt.declare("ei_tol", default=1e-6, types=float, lower=0.0,
-                    desc="Converged when the largest EI is below ei_tol times the range of "
-                         "the sampled objective for n_converged consecutive cycles.")
-        opt.declare("n_converged", default=2, types=int, lower=1,
-                    desc="Consecutive cycles below ei_tol needed to stop.")
-        opt.declare("surrogate", default="KRG", values=("KRG", "KPLS"),
-                    desc="SMT kriging model; KPLS for many design variables.")
-        opt.declare("n_comp", default=4, types=int, lower=1, desc="PLS components of KPLS.")
-        opt.declare("n_start", default=2, types=int, lower=1,
-                    desc="Multistarts of the kriging hyperparameter optimization.")
-        opt.declare("corr", default="squar_exp",
-                    values=("squar_exp", "abs_exp", "matern32", "matern52", "pow_exp"),
-                    desc="Kriging correlation function.")
-        opt.declare("constraint_mode", default="mean", values=("mean", "pof"),
-                    desc="Infill constraints on the predicted values ('mean'), or EI times "
-                         "the probability of feasibility with PoF >= pof_min ('pof').")
-        opt.declare("pof_min", default=0.1, types=float, lower=0.0, upper=1.0,
-                    desc="Smallest probability of feasibility of an infill point ('pof').")
-        opt.declare("equality_tol", default=1e-4, types=float, lower=0.0,
-                    desc="Half-width of the feasible band of equality constraints (scaled).")
-        opt.declare("infill_pop_size", default=100, types=int, lower=4,
-                    desc="NSGA-II population of the infill search.")
-        opt.declare("infill_generations", default=100, types=int, lower=0,
-                    desc="NSGA-II generations of the infill search.")
-        opt.declare("failure_radius", default=0.05, types=float, lower=0.0,
-                    desc="Radius (unit cube of the design space) excluded around failures.")
-        opt.declare("min_distance", default=1e-3, types=float, lower=0.0,
-                    desc="Smallest distance (unit cube) of a new point to existing samples.")
-        opt.declare("feasibility_tol", default=1e-6, types=float, lower=0.0,
-                    desc="Constraint violation (scaled) accepted as feasible.")
-        opt.declare("seed", default=None, types=int, allow_none=True,
-                    desc="Seed of the LHS, the kriging multistart and the infill search.")
-        opt.declare("restart_from", default=None, types=(str, list, tuple, os.PathLike),
-                    allow_none=True,
-                    desc="Recorder file(s) of earlier runs whose cases are reused, not re-run.")
-        opt.declare("prior_samples", default=None, types=dict, allow_none=True,
-                    desc="Already evaluated samples (dict of unscaled x, f, c and success, "
-                         "e.g. mapped from a coarser level); train the models, not counted "
-                         "in the budget.")
-        opt.declare("sobol_samples", default=512, types=int, lower=0,
-                    desc="Base sample of the final Sobol analysis of the objective model "
-                         "(0: skip it).")
+        declare_driver_options(self.options)
 
     def _get_name(self):
         return "SurrogateDriver"
@@ -131,78 +81,28 @@ class SurrogateDriver(Driver):
         meta.update(self._case_meta)
         return meta
 
-    # ------------------------------------------------------------------ layout and scaling
-    def _layout(self):
-        if len(self._objs) != 1:
-            raise ValueError(f"{self.msginfo}: needs exactly one objective, got "
-                             f"{len(self._objs)}.")
-        (self._obj_name, obj_meta), = self._objs.items()
-        if obj_meta["size"] != 1:
-            raise ValueError(f"{self.msginfo}: objective '{self._obj_name}' must be a scalar, "
-                             f"got size {obj_meta['size']}.")
-        dvb = self._autoscaler.get_bounds_scaling("design_var")
-        lo, hi, self._slices, start = [], [], {}, 0
-        for name, meta in self._designvars.items():
-            size = int(meta["size"])
-            b = dvb[name]
-            low = np.full(size, -np.inf) if b.lower is None else np.broadcast_to(b.lower, size)
-            up = np.full(size, np.inf) if b.upper is None else np.broadcast_to(b.upper, size)
-            if not (np.all(np.isfinite(low)) and np.all(np.isfinite(up)) and np.all(up > low)):
-                raise ValueError(f"{self.msginfo}: design variable '{name}' needs finite "
-                                 "lower and upper bounds with lower < upper.")
-            lo.append(low)
-            hi.append(up)
-            self._slices[name] = slice(start, start + size)
-            start += size
-        self._lower, self._upper = np.concatenate(lo), np.concatenate(hi)
-        cb = self._autoscaler.get_bounds_scaling("constraint")
-        clo, chi, self._con_names = [], [], list(self._cons)
-        tol = self.options["equality_tol"]
-        for name, meta in self._cons.items():
-            size, b = int(meta["size"]), cb[name]
-            if b.equals is not None:
-                eq = np.broadcast_to(b.equals, size)
-                clo.append(eq - tol)
-                chi.append(eq + tol)
-            else:
-                clo.append(np.full(size, -np.inf) if b.lower is None
-                           else np.broadcast_to(b.lower, size))
-                chi.append(np.full(size, np.inf) if b.upper is None
-                           else np.broadcast_to(b.upper, size))
-        self._clo = np.concatenate(clo) if clo else np.zeros(0)
-        self._chi = np.concatenate(chi) if chi else np.zeros(0)
-        self._affine = {kind: driver_affine_scaling(self, kind)
-                        for kind in ("design_var", "objective", "constraint")}
-
-    def _to_model(self, kind, v):
-        a, b = self._affine[kind]
-        return a * v + b
-
-    def _to_scaled(self, kind, v):
-        a, b = self._affine[kind]
-        return (np.asarray(v, dtype=float) - b) / a
-
     # ------------------------------------------------------------------ evaluation
     def _evaluate(self, xs):
         """Run the model at scaled point `xs`; return scaled ``(f, c, success)``."""
+        lay = self._lay
         vec = self._vectors["design_var"]
         vec.set_data(np.asarray(xs, dtype=float), driver_scaling=True)
         self._set_design_vars(driver_scaling=True)
         self._case_meta = {"success": 1, "msg": ""}
-        n_con = self._clo.size
         with RecordingDebugging(self._get_name(), self.iter_count, self):
             try:
                 self._run_solve_nonlinear()
                 ok, msg = True, ""
             except AnalysisError:
                 ok, msg = False, traceback.format_exc()
-            f, c = np.nan, np.full(n_con, np.nan)
+            f, c = np.full(lay.n_obj, np.nan), np.full(lay.n_con, np.nan)
             if ok:
-                f = float(np.ravel(self.get_objective_values()[self._obj_name])[0])
+                objs = self.get_objective_values()
+                f = np.array([np.ravel(objs[n])[0] for n in lay.obj_names], dtype=float)
                 cons = self.get_constraint_values()
-                c = (np.concatenate([np.ravel(cons[n]) for n in self._con_names])
-                     if n_con else np.zeros(0))
-                if not (np.isfinite(f) and np.all(np.isfinite(c))):
+                c = (np.concatenate([np.ravel(cons[n]) for n in lay.con_names])
+                     if lay.n_con else np.zeros(0))
+                if not (np.all(np.isfinite(f)) and np.all(np.isfinite(c))):
                     ok, msg = False, "non-finite objective or constraint"
             self._case_meta = {"success": int(ok), "msg": msg}
         self.iter_count += 1
@@ -214,87 +114,88 @@ class SurrogateDriver(Driver):
     def _add_evaluated(self, xs, cycle):
         f, c, ok = self._evaluate(xs)
         self._samples.add(xs, f, c, ok, "evaluated", cycle)
+        i = len(self._samples) - 1
+        if ok and self.options["final_state"] == "restore" and self._incumbent_index() == i:
+            self._best_state = (i, ModelState(self._problem().model))
+        self._bar.update(1, self._postfix())
 
-    # ------------------------------------------------------------------ run
-    def _load_existing(self):
-        opts = self.options
-        prior = opts["prior_samples"]
-        if prior is not None:
-            x = np.atleast_2d(np.asarray(prior["x"], dtype=float))
-            f = np.asarray(prior["f"], dtype=float).reshape(-1)
-            if x.shape != (f.size, self._lower.size):
-                raise ValueError(f"{self.msginfo}: `prior_samples['x']` must have shape "
-                                 f"({f.size}, {self._lower.size}), got {x.shape}.")
-            c = np.asarray(prior.get("c", np.zeros((len(f), 0))), dtype=float)
-            c = c.reshape(len(f), self._clo.size)
-            ok = np.asarray(prior.get("success", np.ones(len(f), bool)), dtype=bool)
-            for i in range(len(f)):
-                self._samples.add(self._to_scaled("design_var", x[i]),
-                                  self._to_scaled("objective", f[i]),
-                                  self._to_scaled("constraint", c[i]), ok[i], "prior", -1)
-        paths = opts["restart_from"]
-        if paths is None:
-            return
-        paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
-        own = {os.path.abspath(getattr(r, "_filepath", "") or "") for r in self._rec_mgr}
-        for path in paths:
-            if os.path.abspath(os.fspath(path)) in own:
-                raise ValueError(f"{self.msginfo}: `restart_from` file {os.fspath(path)!r} is "
-                                 "also a recorder of this run, which has overwritten it; "
-                                 "record the restarted run into a new file.")
-        cases = SampleSet.read_recorder(paths, list(self._designvars), self._obj_name,
-                                        self._con_names)
-        for x, f, c, ok in cases:
-            c = np.full(self._clo.size, np.nan) if c is None else c
-            self._samples.add(self._to_scaled("design_var", x), self._to_scaled("objective", f),
-                              self._to_scaled("constraint", c), ok, "restart", -1)
-        _logger.info("%s: read %d cases from %s", self.msginfo, len(cases), paths)
+    def _violation(self):
+        return self._samples.violation(self._lay.con_lower, self._lay.con_upper)
 
-    def _initial_design(self):
-        opts = self.options
-        if opts["initial_cases"] is not None:
-            pts = []
-            for case in opts["initial_cases"]:
-                x = np.empty(self._lower.size)
-                for name, sl in self._slices.items():
-                    if name not in case:
-                        raise ValueError(f"{self.msginfo}: initial case lacks design "
-                                         f"variable '{name}'.")
-                    x[sl] = np.ravel(case[name])
-                pts.append(self._to_scaled("design_var", x))
-            return np.array(pts).reshape(-1, self._lower.size)
-        n = opts["n_initial"]
-        if n is None:
-            n = 0 if opts["prior_samples"] is not None else 10 * self._lower.size
-        if n == 0:
-            return np.zeros((0, self._lower.size))
-        from smt.sampling_methods import LHS
+    def _incumbent_index(self):
+        """Index of the best sample: feasible by objective, else least violating; or None."""
+        s = self._samples
+        if not s.success.any():
+            return None
+        viol = self._violation()
+        feas = viol <= self.options["feasibility_tol"]
+        key = np.where(feas, s.f[:, 0], np.inf) if feas.any() else viol
+        return int(np.argmin(np.where(s.success, key, np.inf)))
 
-        lhs = LHS(xlimits=np.c_[self._lower, self._upper], criterion=opts["doe_criterion"],
-                  seed=opts["seed"])
-        return lhs(n)
+    def _best(self):
+        s = self._samples
+        feas = self._violation() <= self.options["feasibility_tol"]
+        return float(s.f[feas, 0].min()) if feas.any() else np.inf
+
+    def _postfix(self):
+        best = self._best()
+        if not np.isfinite(best):
+            return "no feasible design yet"
+        value = float(self._lay.to_model("objective", best)[0])
+        return f"best {self._lay.obj_names[0]}={value:.6g}"
 
     def _budget_used(self):
         return int(np.sum(self._samples.source != "prior"))
 
+    def _label(self):
+        return self.options["progress_label"] or self._get_name()
+
+    # ------------------------------------------------------------------ run
     def run(self):
         """Run the surrogate-based optimization; the result is in ``optimization_result``.
 
         Returns
         -------
         bool
-            Failure flag (always False: failed evaluations are handled, not fatal).
+            Failure flag: True when no evaluated, restarted or prior sample is feasible (the
+            reason is in ``optimization_result.message`` and in ``get_exit_status()``).
+            Failed evaluations are handled, not fatal.
         """
         self.result.reset()
         self.iter_count = 0
         self._check_for_missing_objective()
-        self._layout()
         opts = self.options
-        self._samples = SampleSet(self._lower.size, self._clo.size)
-        self._load_existing()
+        self._lay = lay = DriverLayout(self, opts["equality_tol"], max_objectives=1)
+        self._samples = SampleSet(lay.n_var, lay.n_con, lay.n_obj)
+        self._best_state = None
+        if opts["prior_samples"] is not None:
+            add_prior_samples(self._samples, lay, opts["prior_samples"], self.msginfo)
+        if opts["restart_from"] is not None:
+            own = [getattr(r, "_filepath", "") or "" for r in self._rec_mgr]
+            add_restart_samples(self._samples, lay, opts["restart_from"], own, self.msginfo)
         n_run = len(self._samples)
-        tol = 1e-9 * (self._upper - self._lower)
-        doe = self._initial_design()
+        self._bar = ProgressBar(opts["max_evaluations"], initial=self._budget_used(),
+                                label=self._label(), mode=opts["progress"])
+        with self._bar:
+            history, front, converged, sur = self._iterate()
+        res = self._make_result(history, front, converged, len(self._samples) - n_run, sur)
+        self.optimization_result = res
+        self._message = res.message
+        if res.failed:
+            _logger.warning("%s: %s", self.msginfo, res.message)
+        return res.failed
+
+    def get_exit_status(self):
+        """Return ``"SUCCESS"``, or ``"FAIL: "`` followed by the reason (str)."""
+        if self.result.success:
+            return "SUCCESS"
+        return f"FAIL: {getattr(self, '_message', '') or 'the driver has not run'}"
+
+    def _iterate(self):
+        """Run the initial design and the infill cycles; return what the result needs."""
+        opts, lay = self.options, self._lay
+        tol = 1e-9 * (lay.upper - lay.lower)
+        doe = initial_design(lay, opts, self.msginfo)
         # a restart skips the design points it already has; without a seed the design is not
         # reproducible, so it only tops the restarted samples up to the design size
         n_doe = max(0, doe.shape[0] - int(np.sum(self._samples.source == "restart")))
@@ -314,14 +215,14 @@ class SurrogateDriver(Driver):
             s = self._samples
             rng = np.random.default_rng([seed, len(s)])
             if s.success.sum() < 3:
-                pts = self._lower + rng.random((opts["batch_size"], self._lower.size)) * (
-                    self._upper - self._lower)
+                pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
+                    lay.upper - lay.lower)
                 for xs in pts[: opts["max_evaluations"] - self._budget_used()]:
                     self._add_evaluated(xs, cycle)
                 continue
             sur, sur_c, f_min = self._fit()
-            viol = s.violation(self._clo, self._chi)
-            order = np.lexsort((np.where(s.success, s.f, np.inf), viol))[:10]
+            viol = self._violation()
+            order = np.lexsort((np.where(s.success, s.f[:, 0], np.inf), viol))[:10]
 
             def predict(x, sur=sur, sur_c=sur_c):
                 fm, fs = sur.predict(x)
@@ -331,8 +232,8 @@ class SurrogateDriver(Driver):
                 return fm[:, 0], fs[:, 0], cm, cs
 
             front = infill_search(
-                predict, self._lower, self._upper, f_min, s.x, opts["batch_size"],
-                con_lower=self._clo, con_upper=self._chi,
+                predict, lay.lower, lay.upper, f_min, s.x, opts["batch_size"],
+                con_lower=lay.con_lower, con_upper=lay.con_upper,
                 constraint_mode=opts["constraint_mode"], pof_min=opts["pof_min"],
                 x_failed=s.x[~s.success], failure_radius=opts["failure_radius"],
                 min_distance=opts["min_distance"], pop_size=opts["infill_pop_size"],
@@ -348,69 +249,103 @@ class SurrogateDriver(Driver):
             history.append({"cycle": cycle, "n_evaluations": self._budget_used(), "best": best,
                             "max_ei": front.max_ei, "time": time.perf_counter() - t0})
             _logger.info("%s cycle %d: %d/%d evaluations, best feasible %.6g, max EI %.3g "
-                         "(%.1f s)", self._get_name(), cycle, self._budget_used(),
+                         "(%.1f s)", self._label(), cycle, self._budget_used(),
                          opts["max_evaluations"], best, front.max_ei, history[-1]["time"])
-            ok_f = s.f[s.success]
+            ok_f = s.f[s.success, 0]
             scale = max(float(np.ptp(ok_f)), 1e-300)
             n_conv = n_conv + 1 if front.max_ei < opts["ei_tol"] * scale else 0
             if n_conv >= opts["n_converged"]:
                 converged = True
                 break
-        self.optimization_result = self._make_result(history, front, converged,
-                                                     len(self._samples) - n_run)
-        return False
+        return history, front, converged, sur
 
     def _fit(self):
-        s, opts = self._samples, self.options
+        s, lay = self._samples, self._lay
         sur = self._fit_objective()
         sur_c = None
-        if self._clo.size:
+        if lay.n_con:
             sur_c = self._new_surrogate().fit(s.x[s.success], s.c[s.success])
-        viol = s.violation(self._clo, self._chi)
-        feas = viol <= opts["feasibility_tol"]
+        viol = self._violation()
+        feas = viol <= self.options["feasibility_tol"]
         if feas.any():
-            f_min = float(s.f[feas].min())
+            f_min = float(s.f[feas, 0].min())
         else:  # no feasible sample: the objective of the least violating one
-            f_min = float(s.f[np.argmin(viol)])
+            f_min = float(s.f[np.argmin(viol), 0])
         return sur, sur_c, f_min
 
-    def _best(self):
-        s = self._samples
-        feas = s.violation(self._clo, self._chi) <= self.options["feasibility_tol"]
-        return float(s.f[feas].min()) if feas.any() else np.inf
-
-    def _make_result(self, history, front, converged, n_evaluations):
-        s, opts = self._samples, self.options
-        sobol = None
-        if opts["sobol_samples"] and s.success.sum() >= 3:
-            sur = self._fit_objective()
-            names = [f"{n}[{i}]" if sl.stop - sl.start > 1 else n
-                     for n, sl in self._slices.items() for i in range(sl.stop - sl.start)]
-            sobol = sobol_indices(lambda x: sur.predict(x)[0][:, 0], self._lower, self._upper,
-                                  n_base=opts["sobol_samples"], seed=opts["seed"], names=names)
-            _logger.info("%s significance of the design variables (Sobol):\n%s",
-                         self._get_name(), sobol.table())
-        empty = np.zeros((0, self._lower.size))
-        return SurrogateResult(
-            x=s.x.copy(), f=s.f.copy(), c=s.c.copy(),
-            x_model=self._to_model("design_var", s.x),
-            f_model=self._to_model("objective", s.f),
-            c_model=self._to_model("constraint", s.c),
-            violation=s.violation(self._clo, self._chi), success=s.success.copy(),
-            source=s.source.copy(), cycle=s.cycle.copy(),
-            front_x=empty if front is None else front.front_x,
-            front_mean=np.zeros(0) if front is None else front.front_mean,
-            front_ei=np.zeros(0) if front is None else front.front_ei,
-            desvar_slices=dict(self._slices), history=history, sobol=sobol,
-            converged=converged, n_evaluations=n_evaluations,
-            feasibility_tol=opts["feasibility_tol"])
-
     def _new_surrogate(self):
-        opts = self.options
-        return KrigingSurrogate(self._lower, self._upper, model=opts["surrogate"],
+        opts, lay = self.options, self._lay
+        return KrigingSurrogate(lay.lower, lay.upper, model=opts["surrogate"],
                                 n_start=opts["n_start"], n_comp=opts["n_comp"],
                                 corr=opts["corr"], seed=opts["seed"])
 
     def _fit_objective(self):
         s = self._samples
         return self._new_surrogate().fit(s.x[s.success], s.f[s.success])
+
+    # ------------------------------------------------------------------ outcome
+    def _make_result(self, history, front, converged, n_evaluations, sur):
+        s, opts, lay = self._samples, self.options, self._lay
+        sobol = None
+        if opts["sobol_samples"] and s.success.sum() >= 3:
+            # the model of the last cycle (all samples but its batch); fit only if none ran
+            sur = self._fit_objective() if sur is None else sur
+            sobol = sobol_indices(lambda x: sur.predict(x)[0][:, 0], lay.lower, lay.upper,
+                                  n_base=opts["sobol_samples"], seed=opts["seed"],
+                                  names=lay.variable_names())
+            _logger.info("%s significance of the design variables (Sobol):\n%s",
+                         self._label(), sobol.table())
+        failed, message = self._outcome()
+        message = f"{message} {self._finish_state()}"
+        empty = np.zeros((0, lay.n_var))
+        return SurrogateResult(
+            x=s.x.copy(), f=s.f[:, 0].copy(), c=s.c.copy(),
+            x_model=lay.to_model("design_var", s.x),
+            f_model=lay.to_model("objective", s.f)[:, 0],
+            c_model=lay.to_model("constraint", s.c),
+            violation=self._violation(), success=s.success.copy(),
+            source=s.source.copy(), cycle=s.cycle.copy(),
+            front_x=empty if front is None else front.front_x,
+            front_mean=np.zeros(0) if front is None else front.front_mean,
+            front_ei=np.zeros(0) if front is None else front.front_ei,
+            desvar_slices=dict(lay.slices), history=history, sobol=sobol,
+            converged=converged, n_evaluations=n_evaluations,
+            feasibility_tol=opts["feasibility_tol"], failed=failed, message=message)
+
+    def _outcome(self):
+        """Return ``(failed, message)`` of the run."""
+        s, tol = self._samples, self.options["feasibility_tol"]
+        i = self._incumbent_index()
+        if i is None:
+            return True, (f"Every one of the {len(s)} samples failed (AnalysisError or "
+                          "non-finite responses): no feasible design.")
+        viol = self._violation()
+        if viol[i] > tol:
+            return True, (f"No feasible design among {len(s)} samples: the least violating is "
+                          f"sample {i} (total constraint violation {viol[i]:.3g}, scaled; "
+                          f"feasibility_tol {tol:.3g}).")
+        f = float(self._lay.to_model("objective", s.f[i])[0])
+        return False, f"Best feasible design: sample {i}, {self._lay.obj_names[0]} = {f:.6g}."
+
+    def _finish_state(self):
+        """Leave the model at the best sample as ``final_state`` says; describe what holds."""
+        mode, i = self.options["final_state"], self._incumbent_index()
+        if mode == "last" or i is None:
+            return "The model holds the values of the last evaluation."
+        kept = self._best_state
+        if mode == "restore" and kept is not None and kept[0] == i:
+            kept[1].restore(self._problem().model)
+            return f"The model holds the inputs and outputs of sample {i} (restored)."
+        self._vectors["design_var"].set_data(self._samples.x[i].copy(), driver_scaling=True)
+        self._set_design_vars(driver_scaling=True)
+        if mode == "run":
+            try:
+                self._run_solve_nonlinear()
+            except AnalysisError:
+                _logger.warning("%s: the final run at sample %d failed", self.msginfo, i)
+                return (f"The final run of the model at sample {i} raised an AnalysisError: "
+                        "its outputs are not valid.")
+            return f"The model was run once more at sample {i} (final_state='run')."
+        return (f"Sample {i} is a {self._samples.source[i]} sample: the design variables are "
+                "set to it, the other model values are those of the last evaluation (use "
+                "final_state='run' to run the model there).")

@@ -180,3 +180,44 @@ def test_level_driven_by_another_driver_is_rejected():
 
     with pytest.raises(TypeError, match="must be driven by a SurrogateDriver, got Driver"):
         HierarchicalOptimization([build]).run()
+
+
+def test_hierarchical_module_reaches_no_private_openmdao_name():
+    import ast
+    import inspect
+
+    import omffd.opt.hierarchical as hierarchical
+
+    tree = ast.parse(inspect.getsource(hierarchical))
+    private = [node.attr for node in ast.walk(tree) if isinstance(node, ast.Attribute)
+               and node.attr.startswith("_") and not node.attr.startswith("__")
+               and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))]
+    imported = [a.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                for a in node.names if a.name.startswith("_")]
+    assert private == [] and imported == []
+
+
+def test_a_level_is_set_up_once_whether_or_not_its_builder_did(monkeypatch):
+    calls = []
+    original = om.Problem.setup
+
+    def counting_setup(self, *args, **kwargs):
+        calls.append(self)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(om.Problem, "setup", counting_setup)
+    knots = np.array([0.0, 0.5, 1.0])
+    opts = {"n_initial": 6, "max_evaluations": 6, "sobol_samples": 0}
+    plain = _builder(knots, **opts)
+
+    def set_up():
+        prob = plain()
+        prob.setup()
+        return prob
+
+    for build in (plain, set_up):
+        calls.clear()
+        res = HierarchicalOptimization([build]).run()
+        assert res.levels[0].n_evaluations == 6 and len(calls) == 1
+    with pytest.raises(TypeError, match="must be driven by a SurrogateDriver, got Driver"):
+        HierarchicalOptimization([lambda: om.Problem(reports=False)]).run()

@@ -304,3 +304,185 @@ def test_prior_samples_of_the_wrong_width_are_rejected():
                                           "c": np.zeros((3, 1))})
     with pytest.raises(ValueError, match=r"`prior_samples\['x'\]` must have shape \(3, 2\)"):
         prob.run_driver()
+
+
+class _Counted(om.ExplicitComponent):
+    """Constrained Branin with an output that is neither objective nor constraint."""
+
+    def setup(self):
+        self.add_input("x", np.zeros(2))
+        self.add_output("f", 0.0)
+        self.add_output("g", 0.0)
+        self.add_output("h", 0.0)
+        self.n_runs = 0
+
+    def compute(self, inputs, outputs):
+        self.n_runs += 1
+        x = inputs["x"][None]
+        outputs["f"] = branin(x)[0]
+        outputs["g"] = branin_constraint(x)[0]
+        outputs["h"] = 2.0 * branin(x)[0] + x[0, 0]
+
+
+def _counted_problem(path=None, infeasible=False, **options):
+    prob = om.Problem(reports=False)
+    comp = prob.model.add_subsystem("a", _Counted(), promotes=["*"])
+    prob.model.add_subsystem("b", om.ExecComp("k = 3 * h"), promotes=["*"])
+    prob.model.add_design_var("x", lower=[-5, 0], upper=[10, 15])
+    prob.model.add_objective("f")
+    if infeasible:
+        prob.model.add_constraint("h", upper=-1e3)  # 2 f + x0 > -1e3 everywhere
+    else:
+        prob.model.add_constraint("g", upper=0.0)
+    prob.driver = SurrogateDriver(**{**FAST, **options})
+    if path is not None:
+        prob.driver.add_recorder(om.SqliteRecorder(str(path)))
+    prob.setup()
+    return prob, comp
+
+
+def _assert_model_at(prob, res, i):
+    x = res.x_model[i]
+    np.testing.assert_allclose(prob.get_val("x"), x, rtol=1e-15)
+    f = branin(x[None])[0]
+    np.testing.assert_allclose(prob.get_val("f"), f, rtol=1e-15)
+    np.testing.assert_allclose(prob.get_val("g"), branin_constraint(x[None])[0], rtol=1e-15)
+    np.testing.assert_allclose(prob.get_val("h"), 2 * f + x[0], rtol=1e-15)
+    np.testing.assert_allclose(prob.get_val("k"), 3 * (2 * f + x[0]), rtol=1e-14)
+    np.testing.assert_allclose(prob.get_val("b.h"), 2 * f + x[0], rtol=1e-15)  # an input
+
+
+def test_model_is_left_at_the_best_design_from_the_copy_without_a_new_evaluation(tmp_path):
+    prob, comp = _counted_problem(tmp_path / "best.sql", n_initial=10, max_evaluations=22,
+                                  seed=0)
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    i = res.best_index
+    assert i != len(res.f) - 1 and res.f[-1] > res.best_f + 1.0  # the last point is worse
+    _assert_model_at(prob, res, i)
+    assert comp.n_runs == 22 == len(_driver_cases(tmp_path / "best.sql"))
+    assert not res.failed and "restored" in res.message and f"sample {i}" in res.message
+    np.testing.assert_allclose(prob.get_val("x"), res.design()["x"], rtol=1e-15)
+
+
+def test_final_state_run_evaluates_once_more_unrecorded_and_last_leaves_the_last_point(tmp_path):
+    prob, comp = _counted_problem(tmp_path / "run.sql", n_initial=10, max_evaluations=18, seed=1,
+                                  final_state="run")
+    prob.run_driver()
+    prob.cleanup()
+    res = prob.driver.optimization_result
+    _assert_model_at(prob, res, res.best_index)
+    assert comp.n_runs == 19 and len(_driver_cases(tmp_path / "run.sql")) == 18
+    assert res.n_evaluations == 18 and "run once more" in res.message
+    prob, comp = _counted_problem(n_initial=10, max_evaluations=18, seed=1, final_state="last")
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    assert res.best_index != len(res.f) - 1
+    _assert_model_at(prob, res, len(res.f) - 1)
+    assert comp.n_runs == 18 and "last evaluation" in res.message
+
+
+def test_best_restarted_sample_sets_the_design_variables_and_says_what_holds(tmp_path):
+    first, _ = _counted_problem(tmp_path / "r1.sql", n_initial=12, max_evaluations=12, seed=2)
+    first.run_driver()
+    first.cleanup()
+    best_first = first.driver.optimization_result.best_f
+    # the budget is used up by the restarted cases: nothing new is evaluated
+    prob, comp = _counted_problem(tmp_path / "r2.sql", n_initial=12, max_evaluations=12, seed=2,
+                                  restart_from=str(tmp_path / "r1.sql"))
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    i = res.best_index
+    assert comp.n_runs == 0 and res.source[i] == "restart" and res.best_f == best_first
+    np.testing.assert_allclose(prob.get_val("x"), res.x_model[i], rtol=1e-15)
+    assert f"Sample {i} is a restart sample: the design variables are set" in res.message
+    assert "final_state='run'" in res.message
+    prob, comp = _counted_problem(tmp_path / "r3.sql", n_initial=12, max_evaluations=12, seed=2,
+                                  restart_from=str(tmp_path / "r1.sql"), final_state="run")
+    prob.run_driver()
+    _assert_model_at(prob, prob.driver.optimization_result, i)
+    assert comp.n_runs == 1
+
+
+def test_run_without_a_feasible_design_fails_and_says_why():
+    prob, _ = _counted_problem(infeasible=True, n_initial=8, max_evaluations=12, seed=0)
+    outcome = prob.run_driver()
+    res = prob.driver.optimization_result
+    assert not outcome.success and res.failed and res.best_f == np.inf
+    assert outcome.exit_status.startswith("FAIL: No feasible design among 12 samples")
+    assert "least violating is sample" in res.message
+    i = int(np.argmin(res.violation))
+    np.testing.assert_allclose(prob.get_val("x"), res.x_model[i], rtol=1e-15)
+
+
+class _AlwaysFails(om.ExplicitComponent):
+    def setup(self):
+        self.add_input("x", np.zeros(2))
+        self.add_output("f", 0.0)
+
+    def compute(self, inputs, outputs):
+        raise AnalysisError("diverged")
+
+
+def test_run_where_every_evaluation_fails_reports_failure():
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("a", _AlwaysFails(), promotes=["*"])
+    prob.model.add_design_var("x", lower=[-5, 0], upper=[10, 15])
+    prob.model.add_objective("f")
+    prob.driver = SurrogateDriver(n_initial=4, max_evaluations=6, seed=0, **FAST)
+    prob.setup()
+    outcome = prob.run_driver()
+    res = prob.driver.optimization_result
+    assert not outcome.success and res.failed and not res.success.any()
+    assert "Every one of the 6 samples failed" in outcome.exit_status
+
+
+def test_feasible_run_succeeds_with_a_message_naming_the_best_sample():
+    prob, _ = _counted_problem(n_initial=8, max_evaluations=8, seed=0)
+    outcome = prob.run_driver()
+    res = prob.driver.optimization_result
+    assert outcome.success and outcome.exit_status == "SUCCESS" and not res.failed
+    assert res.message.startswith(f"Best feasible design: sample {res.best_index}, f = ")
+
+
+def test_the_last_cycle_model_is_reused_for_the_final_analysis(monkeypatch):
+    from omffd.opt.surrogate import KrigingSurrogate
+
+    fits = []
+    original = KrigingSurrogate.fit
+
+    def counting_fit(self, x, y):
+        fits.append(len(x))
+        return original(self, x, y)
+
+    monkeypatch.setattr(KrigingSurrogate, "fit", counting_fit)
+    prob = _branin_problem(constrained=False, n_initial=10, max_evaluations=18, batch_size=4,
+                           seed=0, **{**FAST, "sobol_samples": 64})
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    assert res.sobol is not None and len(res.history) == 2
+    assert fits == [10, 14]  # one fit per cycle, none at the end
+    fits.clear()
+    prob = _branin_problem(constrained=False, n_initial=10, max_evaluations=10, seed=0,
+                           **{**FAST, "sobol_samples": 64})
+    prob.run_driver()
+    assert fits == [10]  # no cycle ran: one fit for the analysis
+
+
+def test_progress_bar_shows_label_budget_and_best_value_and_log_lines_stay(capsys, caplog):
+    prob = _branin_problem(constrained=False, n_initial=10, max_evaluations=14, seed=0,
+                           progress="always", progress_label="coarse")
+    with caplog.at_level("INFO", logger="omffd.opt.surrogate_driver"):
+        prob.run_driver()
+    err = capsys.readouterr().err
+    best = prob.driver.optimization_result.f_model.min()
+    assert "coarse" in err and "14/14" in err and f"best f={best:.6g}" in err
+    assert any("coarse cycle 1: 14/14 evaluations" in r.getMessage() for r in caplog.records)
+
+
+@pytest.mark.parametrize("mode", [True, False])
+def test_progress_bar_is_off_when_stderr_is_not_a_terminal_or_when_disabled(capsys, mode):
+    prob = _branin_problem(constrained=False, n_initial=6, max_evaluations=6, seed=0,
+                           progress=mode)
+    prob.run_driver()
+    assert capsys.readouterr().err == ""

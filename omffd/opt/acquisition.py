@@ -1,4 +1,4 @@
-"""Expected improvement and probability of feasibility from a kriging prediction.
+"""Acquisition functions: expected improvement and probability of feasibility (kriging).
 
 The kriging model predicts at ``x`` a Gaussian of mean ``mu`` and standard deviation ``s``.
 With ``z = (f_min - mu) / s`` the expected improvement over the best sample ``f_min`` is

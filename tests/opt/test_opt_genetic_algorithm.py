@@ -5,15 +5,10 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from omffd.opt.analytic_problems import bnh, zdt1, zdt2, zdt3
+from omffd.opt.dominance import constraint_violation, crowding_distance, fast_non_dominated_sort
+from omffd.opt.genetic_algorithm import nsga2
 from omffd.opt.hypervolume import hypervolume_2d
-from omffd.opt.nsga2 import (
-    constraint_violation,
-    crowding_distance,
-    fast_non_dominated_sort,
-    nsga2,
-    polynomial_mutation,
-    sbx_crossover,
-)
+from omffd.opt.variation import polynomial_mutation, sbx_crossover
 
 PROBLEMS = {
     "zdt1": (zdt1, np.zeros(30), np.ones(30), [1.1, 1.1], 0),

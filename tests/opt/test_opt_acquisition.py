@@ -4,7 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.stats import norm
 
-from omffd.opt.expected_improvement import (
+from omffd.opt.acquisition import (
     expected_improvement,
     log_expected_improvement,
     log_probability_of_feasibility,

@@ -1,0 +1,154 @@
+"""Pareto dominance: constraint violation, non-dominated sorting and crowding distance.
+
+The building blocks of NSGA-II (Deb et al., 2002) and of the Pareto fronts of
+:class:`omffd.opt.surrogate_driver.SurrogateDriver`. All objectives are minimized and a
+constraint ``g`` is satisfied when ``g <= 0``.
+"""
+
+import numpy as np
+
+__all__ = [
+    "constraint_violation",
+    "crowding_distance",
+    "fast_non_dominated_sort",
+    "non_dominated",
+]
+
+
+def constraint_violation(g):
+    """Return the total constraint violation ``sum(max(g, 0))`` of each point.
+
+    Parameters
+    ----------
+    g : (n, n_con) array_like
+        Constraint values, satisfied where ``g <= 0``. ``n_con`` may be 0.
+
+    Returns
+    -------
+    (n,) ndarray
+        Zero for feasible points, positive otherwise; NaN constraints count as infinite.
+    """
+    g = np.asarray(g, dtype=float)
+    if g.ndim != 2:
+        raise ValueError(f"`g` must be a 2-dimensional array, got shape {g.shape}.")
+    g = np.where(np.isnan(g), np.inf, g)
+    return np.maximum(g, 0.0).sum(axis=1)
+
+
+def _domination_matrix(f, cv):
+    """Return ``D[i, j] = True`` where point ``i`` constraint-dominates point ``j``."""
+    le = np.all(f[:, None, :] <= f[None, :, :], axis=2)
+    lt = np.any(f[:, None, :] < f[None, :, :], axis=2)
+    pareto = le & lt
+    feas = cv == 0.0
+    both = feas[:, None] & feas[None, :]
+    return np.where(both, pareto, cv[:, None] < cv[None, :])
+
+
+def fast_non_dominated_sort(f, cv=None):
+    """Rank points by non-domination (Deb's constraint domination when `cv` is given).
+
+    Parameters
+    ----------
+    f : (n, n_obj) array_like
+        Objective values (minimized).
+    cv : (n,) array_like, optional
+        Total constraint violation, 0 for feasible points. A feasible point dominates an
+        infeasible one, and of two infeasible points the one of smaller violation dominates.
+
+    Returns
+    -------
+    (n,) ndarray of int
+        Front index of each point, 0 for the non-dominated front.
+
+    Examples
+    --------
+    >>> fast_non_dominated_sort([[0, 1], [1, 0], [1, 1]]).tolist()
+    [0, 0, 1]
+    """
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 2:
+        raise ValueError(f"`f` must be a 2-dimensional array, got shape {f.shape}.")
+    n = f.shape[0]
+    cv = np.zeros(n) if cv is None else np.asarray(cv, dtype=float)
+    if cv.shape != (n,):
+        raise ValueError(f"`cv` must have shape ({n},), got {cv.shape}.")
+    f = np.where(np.isnan(f), np.inf, f)
+    dom = _domination_matrix(f, cv)
+    count = dom.sum(axis=0)
+    rank = np.full(n, -1, dtype=int)
+    remaining = np.ones(n, dtype=bool)
+    level = 0
+    while remaining.any():
+        front = remaining & (count == 0)
+        if not front.any():  # only possible with ties in inf/NaN values
+            front = remaining
+        rank[front] = level
+        remaining &= ~front
+        count = count - dom[front].sum(axis=0)
+        level += 1
+    return rank
+
+
+def crowding_distance(f):
+    """Return the crowding distance of each point of one front.
+
+    Parameters
+    ----------
+    f : (n, n_obj) array_like
+        Objective values of the points of a single front.
+
+    Returns
+    -------
+    (n,) ndarray
+        Sum over objectives of the normalized side lengths of the cuboid around each point;
+        the extreme points of every objective get ``inf``.
+    """
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 2:
+        raise ValueError(f"`f` must be a 2-dimensional array, got shape {f.shape}.")
+    n, m = f.shape
+    dist = np.zeros(n)
+    if n <= 2:
+        return np.full(n, np.inf)
+    for k in range(m):
+        order = np.argsort(f[:, k], kind="stable")
+        fk = f[order, k]
+        span = fk[-1] - fk[0]
+        dist[order[0]] = dist[order[-1]] = np.inf
+        if span > 0 and np.isfinite(span):
+            dist[order[1:-1]] += (fk[2:] - fk[:-2]) / span
+    return dist
+
+
+
+
+def non_dominated(f):
+    """Return the mask of the points of `f` that no other point dominates (minimization).
+
+    Parameters
+    ----------
+    f : (n, n_obj) array_like
+        Objective values; rows with a NaN are never non-dominated.
+
+    Returns
+    -------
+    (n,) ndarray of bool
+        True for the non-dominated points. Of several equal points, only the first is kept.
+
+    Examples
+    --------
+    >>> non_dominated([[0, 1], [1, 0], [1, 1], [0, 1]]).tolist()
+    [True, True, False, False]
+    """
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 2:
+        raise ValueError(f"`f` must be a 2-dimensional array, got shape {f.shape}.")
+    ok = ~np.any(np.isnan(f), axis=1)
+    fo = np.where(ok[:, None], f, np.inf)
+    le = np.all(fo[:, None, :] <= fo[None, :, :], axis=2)
+    lt = np.any(fo[:, None, :] < fo[None, :, :], axis=2)
+    dominated = np.any(le & lt, axis=0)
+    equal = le & le.T
+    earlier_copy = np.any(np.triu(equal, k=1), axis=0)
+    return ok & ~dominated & ~earlier_copy

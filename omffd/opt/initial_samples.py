@@ -1,0 +1,129 @@
+"""Where the samples of a surrogate run come from before its first infill cycle.
+
+Three sources, in this order: ``prior_samples`` (already evaluated, e.g. mapped from a coarser
+level of a hierarchical run; not counted in the budget), the driver cases of earlier recorder
+files (``restart_from``; counted, never re-run), and the initial design (the user's
+``initial_cases`` or an SMT Latin hypercube).
+"""
+
+import logging
+import os
+
+import numpy as np
+
+from omffd.opt.sample_set import SampleSet
+
+__all__ = ["add_prior_samples", "add_restart_samples", "initial_design"]
+
+_logger = logging.getLogger(__name__)
+
+
+def add_prior_samples(samples, layout, prior, msginfo):
+    """Append the ``prior_samples`` option's samples (unscaled) to `samples`, scaled.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The run's samples.
+    layout : DriverLayout
+        The driver's layout and scaling.
+    prior : dict
+        ``x`` (n, n_var), ``f`` (n,) or (n, n_obj), optional ``c`` (n, n_con) and ``success``
+        (n,), all unscaled.
+    msginfo : str
+        Prefix of error messages.
+    """
+    x = np.atleast_2d(np.asarray(prior["x"], dtype=float))
+    n = x.shape[0]
+    f = np.asarray(prior["f"], dtype=float)
+    if f.size != n * layout.n_obj:
+        raise ValueError(f"{msginfo}: `prior_samples['f']` must hold {layout.n_obj} value(s) "
+                         f"for each of the {n} samples, got shape {f.shape}.")
+    f = f.reshape(n, layout.n_obj)
+    if x.shape != (n, layout.n_var):
+        raise ValueError(f"{msginfo}: `prior_samples['x']` must have shape "
+                         f"({n}, {layout.n_var}), got {x.shape}.")
+    c = np.asarray(prior.get("c", np.zeros((n, 0))), dtype=float)
+    if c.size != n * layout.n_con:
+        raise ValueError(f"{msginfo}: `prior_samples['c']` must have shape "
+                         f"({n}, {layout.n_con}), got {c.shape}.")
+    c = c.reshape(n, layout.n_con)
+    ok = np.asarray(prior.get("success", np.ones(n, bool)), dtype=bool).reshape(n)
+    for i in range(n):
+        samples.add(layout.to_scaled("design_var", x[i]), layout.to_scaled("objective", f[i]),
+                    layout.to_scaled("constraint", c[i]), ok[i], "prior", -1)
+
+
+def add_restart_samples(samples, layout, paths, own_paths, msginfo):
+    """Append the driver cases of earlier recorder files to `samples`, scaled.
+
+    Parameters
+    ----------
+    samples : SampleSet
+        The run's samples.
+    layout : DriverLayout
+        The driver's layout and scaling.
+    paths : str, os.PathLike or sequence of them
+        The ``restart_from`` option.
+    own_paths : sequence of str
+        The files this run records into: OpenMDAO has already truncated them, so they cannot
+        be restarted from.
+    msginfo : str
+        Prefix of error messages.
+    """
+    paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+    own = {os.path.abspath(p) for p in own_paths if p}
+    for path in paths:
+        if os.path.abspath(os.fspath(path)) in own:
+            raise ValueError(f"{msginfo}: `restart_from` file {os.fspath(path)!r} is also a "
+                             "recorder of this run, which has overwritten it; record the "
+                             "restarted run into a new file.")
+    cases = SampleSet.read_recorder(paths, list(layout.slices), layout.obj_names,
+                                    layout.con_names)
+    for x, f, c, ok in cases:
+        c = np.full(layout.n_con, np.nan) if c is None else c
+        samples.add(layout.to_scaled("design_var", x), layout.to_scaled("objective", f),
+                    layout.to_scaled("constraint", c), ok, "restart", -1)
+    _logger.info("%s: read %d cases from %s", msginfo, len(cases), paths)
+
+
+def initial_design(layout, options, msginfo):
+    """Return the scaled points of the initial design (n, n_var).
+
+    Parameters
+    ----------
+    layout : DriverLayout
+        The driver's layout and scaling.
+    options : OptionsDictionary
+        The driver's options (``initial_cases``, ``n_initial``, ``doe_criterion``, ``seed``,
+        ``prior_samples``).
+    msginfo : str
+        Prefix of error messages.
+
+    Returns
+    -------
+    (n, n_var) ndarray
+        The user's ``initial_cases``, or a Latin hypercube of ``n_initial`` points (default
+        10 per variable, 0 when prior samples are given).
+    """
+    if options["initial_cases"] is not None:
+        pts = []
+        for case in options["initial_cases"]:
+            x = np.empty(layout.n_var)
+            for name, sl in layout.slices.items():
+                if name not in case:
+                    raise ValueError(f"{msginfo}: initial case lacks design variable "
+                                     f"'{name}'.")
+                x[sl] = np.ravel(case[name])
+            pts.append(layout.to_scaled("design_var", x))
+        return np.array(pts).reshape(-1, layout.n_var)
+    n = options["n_initial"]
+    if n is None:
+        n = 0 if options["prior_samples"] is not None else 10 * layout.n_var
+    if n == 0:
+        return np.zeros((0, layout.n_var))
+    from smt.sampling_methods import LHS
+
+    lhs = LHS(xlimits=np.c_[layout.lower, layout.upper], criterion=options["doe_criterion"],
+              seed=options["seed"])
+    return lhs(n)

@@ -1,0 +1,52 @@
+"""A copy of an OpenMDAO model's continuous inputs and outputs, to put the model back later.
+
+:class:`omffd.opt.surrogate_driver.SurrogateDriver` copies the model's state after each
+evaluation that improves on the best design so far, and restores it at the end of the run, so
+that ``prob.get_val(...)`` after ``run_driver()`` gives the values at the optimum without
+running the model again (what every OpenMDAO optimizer leaves behind).
+"""
+
+import numpy as np
+
+__all__ = ["ModelState"]
+
+
+class ModelState:
+    """The continuous input and output vectors of a model at one moment.
+
+    Parameters
+    ----------
+    model : openmdao.api.Group
+        The model of a problem after ``final_setup``.
+
+    Notes
+    -----
+    The copy holds this process's part of the root input and output vectors (design
+    variables included, since they are outputs of independent variable components); discrete
+    variables are not copied. It costs the memory of the two vectors.
+    """
+
+    def __init__(self, model):
+        self._outputs = model._outputs.asarray(copy=True)
+        self._inputs = model._inputs.asarray(copy=True)
+
+    @property
+    def nbytes(self):
+        """Memory held by the copy, in bytes (int)."""
+        return int(self._outputs.nbytes + self._inputs.nbytes)
+
+    def restore(self, model):
+        """Write the copied values back into `model`.
+
+        Parameters
+        ----------
+        model : openmdao.api.Group
+            The model the copy was taken from (same setup).
+        """
+        outputs, inputs = model._outputs, model._inputs
+        if outputs.asarray().shape != self._outputs.shape or (
+                inputs.asarray().shape != self._inputs.shape):
+            raise ValueError("The model was set up again since its state was copied; "
+                             "the copy no longer fits its vectors.")
+        outputs.set_val(np.array(self._outputs))
+        inputs.set_val(np.array(self._inputs))
