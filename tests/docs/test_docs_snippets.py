@@ -38,6 +38,7 @@ _OPT_OUT = re.compile(r"^#\s*not run:(.*)$")
 
 #: Blocks known to fail, by (file, a text the block contains) -> reason. Non-strict xfail: a
 #: fixed page shows XPASS. Pages owned by other engineers this session; not edited here.
+#: (The docs/opt.rst blocks failed too until the opt engineer's fix was merged.)
 KNOWN_FAILURES = {
     ("docs/guide.rst", "curvilinear = omffd.Lattice(control_points)"):
         "guide.rst (core engineer's page): a fragment, NameError: control_points (and "
@@ -49,19 +50,6 @@ KNOWN_FAILURES = {
     ("docs/guide.rst", "dm2, dX2 = dm.enrich(new_pilots, dX)"):
         "guide.rst (core engineer's page): NameError: dm (the previous block fails), "
         "new_pilots undefined",
-    ("docs/opt.rst", 'prob.model.add_subsystem("wing", WingModel()'):
-        "opt.rst (opt engineer's page): NameError: WingModel",
-    ("docs/opt.rst", "restart_from=[\"/path/to/run1.sql\"]"):
-        "opt.rst (opt engineer's page): TypeError: SurrogateDriver(..., seed=0) passes the "
-        "literal Ellipsis as a positional argument",
-    ("docs/opt.rst", "def build_coarse():"):
-        "opt.rst (opt engineer's page): NameError: dm_coarse",
-    ("docs/opt.rst", "candidates = {\"pilot 60%\": [2, 3]"):
-        "opt.rst (opt engineer's page): build_coarse() returns None (its body is ...), "
-        "AttributeError: 'NoneType' object has no attribute '_metadata'",
-    ("docs/opt.rst", "res = nsga2(bnh, [0, 0], [5, 3]"):
-        "opt.rst (opt engineer's page): TypeError: 'module' object is not callable -- "
-        "from omffd.opt import nsga2 gives the module (an issue 9 item of the opt engineer)",
 }
 
 
