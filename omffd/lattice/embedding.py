@@ -130,7 +130,7 @@ class Embedding(BaseEmbedding):
         self._rows = rows
         self._starts = starts
         self._first = first
-        m = space._offsets.shape[0]
+        m = int(np.prod([b.width for b in space.bases]))
         self._cols = (space.cell_columns(first) if first.shape[0]
                       else np.zeros((0, m), dtype=np.intp))
         # the blending values are tensor products: keep the 1-D factors only (d (p + 1)

@@ -46,8 +46,10 @@ def tensor_functions(lattice, params, grad, index=True):
     idx = None
     if index:
         first = np.stack(first, axis=1)
+        grids = np.meshgrid(*[np.arange(b.width) for b in lattice.bases], indexing="ij")
+        offsets = np.stack([g.ravel() for g in grids], axis=1)  # C order over the cell
         idx = np.ravel_multi_index(
-            tuple((first[:, None, :] + lattice._offsets[None, :, :]).transpose(2, 0, 1)),
+            tuple((first[:, None, :] + offsets[None, :, :]).transpose(2, 0, 1)),
             lattice.shape,
         )
     values = outer(vals)
