@@ -2,7 +2,9 @@
 
 3-D box lattice 10x10x10, cubic B-spline, N = 2.6e6 points: embedding, full mode
 (embedding + stiffness over all N nodes as integration points, Eq. (39), + factorization),
-skip-mode update, reverse product b^T v, peak memory; curvilinear embedding of 1e6 points.
+skip-mode update, reverse product b^T v, peak memory; then the scipy CSR blending matrix
+(``Embedding.blending``, built twice: time, size, process peak with it); curvilinear embedding
+of 1e6 points.
 
 Run ``python benchmarks/bench_core.py [--n 2600000] [--n-curv 1000000]``; prints JSON. Timed
 steps other than the first embedding are the best of ``--repeat`` runs: this virtual machine
@@ -74,7 +76,20 @@ def main():
     del v
     out["peak_memory_mb"] = _peak_mb()
     out["peak_memory_above_start_mb"] = _peak_mb() - base_mb
-    del emb, dm, energy, pts
+    out["storage"] = emb.storage  # factored: the CSR is above Embedding.csr_budget
+
+    # the scipy CSR blending matrix, built on request (issue 9: built directly, int32)
+    times = []
+    for _ in range(2):
+        emb._csr = emb._csr_blocks = None  # build it again: the first touches fresh memory
+        t0 = time.perf_counter()
+        csr = emb.blending
+        times.append(time.perf_counter() - t0)
+    out["blending_csr_first_s"], out["blending_csr_s"] = times
+    out["blending_csr_mb"] = (csr.data.nbytes + csr.indices.nbytes + csr.indptr.nbytes) / 2**20
+    out["blending_index_dtype"] = str(csr.indices.dtype)
+    out["peak_memory_with_csr_mb"] = _peak_mb()
+    del emb, dm, energy, pts, csr
 
     cp = lat.control_points.copy()
     x, y, z = cp[..., 0], cp[..., 1], cp[..., 2]

@@ -11,7 +11,7 @@ __all__ = ["Embedding"]
 
 _GATHER_CHUNK = 131072  # points per gather in the few-points-per-cell products
 _LEAD_ENTRIES = 1 << 17  # entries of one piece's lead product (1 MB: stays in cache)
-_SERIAL_NNZ = 1 << 17  # CSR products below this many entries run on one thread
+_SERIAL_NNZ = 1 << 19  # CSR products below this many entries run on one thread
 _DENSE_CELL = 128  # above this many control points a cell, the factored products are faster
 
 
