@@ -79,13 +79,15 @@ def main():
     out["storage"] = emb.storage  # factored: the CSR is above Embedding.csr_budget
 
     # the scipy CSR blending matrix, built on request (issue 9: built directly, int32)
-    times = []
+    times, cpu = [], []
     for _ in range(2):
-        emb._csr = emb._csr_blocks = None  # build it again: the first touches fresh memory
-        t0 = time.perf_counter()
+        emb._csr = emb._csr_blocks = csr = None  # built again: the first touches fresh memory
+        t0, c0 = time.perf_counter(), time.process_time()
         csr = emb.blending
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     out["blending_csr_first_s"], out["blending_csr_s"] = times
+    out["blending_csr_cpu_s"] = cpu  # both threads, page faults included
     out["blending_csr_mb"] = (csr.data.nbytes + csr.indices.nbytes + csr.indptr.nbytes) / 2**20
     out["blending_index_dtype"] = str(csr.indices.dtype)
     out["peak_memory_with_csr_mb"] = _peak_mb()
