@@ -1,0 +1,43 @@
+"""omffd.geometry: geometry for MDO assemblies, in plain NumPy.
+
+- :class:`ReferenceAxis` -- a B-spline curve through points or lattice section centroids;
+- :class:`GlobalVariable`, :class:`CustomVariable` -- twist, chord, sweep, dihedral, span
+  stretch along the axis (B-splines of a few control values), and user-defined variables;
+- :class:`SectionTransform` -- the sections moved by them, with exact Jacobians;
+- :class:`LatticeBlock`, :class:`PointSet`, :class:`Geometry` -- several and nested lattices,
+  point sets owned by the innermost lattice, pilots and globals composed;
+- :class:`ThicknessGrid`, :class:`EdgeRadius`, :class:`EnclosedVolume`,
+  :class:`SurfaceArea` -- constraint functions with analytic gradients (pyGeo's
+  ``DVConstraints``), on a closed triangulated surface.
+"""
+
+import importlib
+
+_LAZY = {
+    "CustomVariable": "omffd.geometry.custom_variable",
+    "EdgeRadius": "omffd.geometry.edge_radius",
+    "EnclosedVolume": "omffd.geometry.enclosed_volume",
+    "Geometry": "omffd.geometry.geometry",
+    "GlobalVariable": "omffd.geometry.global_variable",
+    "LatticeBlock": "omffd.geometry.lattice_block",
+    "PointSet": "omffd.geometry.point_set",
+    "ReferenceAxis": "omffd.geometry.reference_axis",
+    "SectionTransform": "omffd.geometry.section_transform",
+    "SurfaceArea": "omffd.geometry.surface_area",
+    "ThicknessGrid": "omffd.geometry.thickness_grid",
+    "ray_intersections": "omffd.geometry.ray_cast",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    """Import the public names on first use."""
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'omffd.geometry' has no attribute {name!r}")
+
+
+def __dir__():
+    """List the public names."""
+    return __all__

@@ -1,0 +1,76 @@
+"""User-defined global design variables: a function of (values, section coordinates)."""
+
+import numpy as np
+
+__all__ = ["CustomVariable"]
+
+
+class CustomVariable:
+    """A global variable given as a Python function with its Jacobian.
+
+    ``func(values, coords)`` returns the displacement (M, 3) it adds to the points ``coords``
+    (M, 3) it acts on (the original lattice control points or pilot points), and
+    ``jacobian(values, coords)`` its derivative with respect to ``values``, shape
+    (M, 3, size). The displacement is added after the built-in global variables (see
+    :class:`~omffd.geometry.SectionTransform`).
+
+    Parameters
+    ----------
+    name : str
+        Design variable name.
+    func : callable
+        ``func(values, coords) -> (M, 3)``.
+    jacobian : callable
+        ``jacobian(values, coords) -> (M, 3, size)``.
+    value : float or (size,) array_like
+        Initial values (their number is the size of the variable).
+
+    Examples
+    --------
+    >>> def bump(v, x):
+    ...     return np.outer(np.sin(np.pi * x[:, 1]), [0.0, 0.0, 1.0]) * v[0]
+    >>> def bump_jac(v, x):
+    ...     return bump(np.ones(1), x)[:, :, None]
+    >>> var = CustomVariable("bump", bump, bump_jac, value=0.0)
+    """
+
+    kind = "custom"
+
+    def __init__(self, name, func, jacobian, value):
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"name must be a non-empty str, got {name!r}")
+        if not callable(func) or not callable(jacobian):
+            raise TypeError(f"custom variable {name!r}: func and jacobian must be callable")
+        self.name, self.func, self.jacobian_func = name, func, jacobian
+        self.size = int(np.size(value))
+        if self.size == 0:
+            raise ValueError(f"custom variable {name!r}: value must hold at least one number")
+        self.value = self.check(value)
+
+    def check(self, value):
+        """Return ``value`` as a finite (size,) float array, or raise naming it."""
+        v = np.array(value, dtype=float).reshape(-1)
+        if v.shape != (self.size,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"custom variable {self.name!r} needs {self.size} finite values, "
+                             f"got {np.shape(value)}")
+        return v
+
+    def displacement(self, value, coords):
+        """Call ``func`` and check its result, shape (M, 3)."""
+        out = np.asarray(self.func(value, coords), dtype=float)
+        if out.shape != coords.shape:
+            raise ValueError(f"custom variable {self.name!r}: func returned shape {out.shape}, "
+                             f"expected {coords.shape}")
+        return out
+
+    def jacobian(self, value, coords):
+        """Call ``jacobian`` and check its result, shape (M, 3, size)."""
+        out = np.asarray(self.jacobian_func(value, coords), dtype=float)
+        if out.shape != coords.shape + (self.size,):
+            raise ValueError(f"custom variable {self.name!r}: jacobian returned shape "
+                             f"{out.shape}, expected {coords.shape + (self.size,)}")
+        return out
+
+    def __repr__(self):
+        """Return a short description."""
+        return f"CustomVariable({self.name!r}, size={self.size})"

@@ -1,0 +1,114 @@
+"""Leading- and trailing-edge radius proxies: circles through three surface points."""
+
+import numpy as np
+import scipy.sparse as sp
+
+from omffd.geometry.ray_cast import ray_intersections
+from omffd.geometry.thickness_grid import _polyline
+
+__all__ = ["EdgeRadius", "circle_radius"]
+
+
+def circle_radius(a, b, c, grad=False):
+    """Radius of the circle through three points (rows of (K, 3) arrays), and its gradient.
+
+    ``R = |u| |v| |u - v| / (2 |u x v|)`` with ``u = b - a``, ``v = c - a``.
+
+    Returns
+    -------
+    r : (K,) ndarray
+    dr : (K, 3, 3) ndarray, optional
+        ``dr[k, p]`` is ``dR / d(point p)`` for p = a, b, c.
+    """
+    u, v = b - a, c - a
+    w = u - v
+    n = np.cross(u, v)
+    nu, nv, nw, nn = (np.linalg.norm(z, axis=1) for z in (u, v, w, n))
+    r = nu * nv * nw / (2.0 * nn)
+    if not grad:
+        return r
+    du = u / nu[:, None] ** 2 + w / nw[:, None] ** 2 - np.cross(v, n) / nn[:, None] ** 2
+    dv = v / nv[:, None] ** 2 - w / nw[:, None] ** 2 - np.cross(n, u) / nn[:, None] ** 2
+    db, dc = r[:, None] * du, r[:, None] * dv
+    return r, np.stack([-(db + dc), db, dc], axis=1)
+
+
+class EdgeRadius:
+    """Radius proxies of a leading (or trailing) edge at ``n_span`` stations.
+
+    At each station of the ``edge`` polyline the line towards the ``opposite`` polyline
+    (e.g. from the leading edge towards the trailing edge) is intersected with the surface
+    ahead of the station: that is the edge point. At ``offset`` local chords behind it the
+    line along ``direction`` gives an upper and a lower surface point. The proxy is the radius
+    of the circle through the three points (pyGeo's ``addLERadiusConstraints`` measures the
+    same), for a trailing edge give the trailing-edge polyline as ``edge``.
+
+    Parameters
+    ----------
+    edge, opposite : (L, 3) array_like
+        Polylines inside the surface near the edge and near the opposite edge.
+    n_span : int
+    vertices : (M, 3) array_like
+    triangles : (T, 3) array_like of int
+    direction : (3,) array_like
+        Thickness direction (default ``z``).
+    offset : float
+        Distance of the upper/lower points behind the edge point, in local chords.
+
+    Attributes
+    ----------
+    points : (3 K, 3) ndarray
+        Edge points, then upper, then lower points.
+    size : int
+        ``K = n_span``.
+    """
+
+    def __init__(self, edge, opposite, n_span, vertices, triangles, direction=(0, 0, 1),
+                 offset=0.01):
+        e, o = np.asarray(edge, dtype=float), np.asarray(opposite, dtype=float)
+        if e.ndim != 2 or e.shape[1] != 3 or e.shape[0] < 2 or o.shape != e.shape:
+            raise ValueError(f"edge and opposite must both have shape (L, 3) with L >= 2, got "
+                             f"{e.shape} and {o.shape}")
+        if isinstance(n_span, bool) or int(n_span) != n_span or n_span < 1:
+            raise ValueError(f"n_span must be an integer >= 1, got {n_span!r}")
+        if not 0.0 < offset < 0.5:
+            raise ValueError(f"offset must lie in (0, 0.5) chords, got {offset!r}")
+        self.size = int(n_span)
+        a, b = _polyline(e, self.size), _polyline(o, self.size)
+        chord = b - a
+        length = np.linalg.norm(chord, axis=1)
+        back = chord / length[:, None]
+        tip = np.empty((self.size, 3))
+        for k in range(self.size):  # one direction per station
+            _, tm, _, _ = ray_intersections(a[k: k + 1], back[k], vertices, triangles)
+            if np.isnan(tm[0]):
+                raise ValueError(f"EdgeRadius: no surface ahead of station {k}")
+            tip[k] = a[k] + tm[0] * back[k]
+        probe = tip + offset * (length - np.einsum("ij,ij->i", tip - a, back))[:, None] * back
+        tp, tm, _, _ = ray_intersections(probe, direction, vertices, triangles)
+        miss = np.flatnonzero(np.isnan(tp) | np.isnan(tm))
+        if miss.size:
+            raise ValueError(f"EdgeRadius: the line along direction at station {miss[0]} "
+                             "does not cross the surface on both sides")
+        d = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
+        self.points = np.vstack([tip, probe + tp[:, None] * d, probe + tm[:, None] * d])
+        self.points.setflags(write=False)
+
+    def value(self, x):
+        """Radii (K,) for point coordinates ``x`` (3 K, 3)."""
+        x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
+        return circle_radius(x[0], x[1], x[2])
+
+    def gradient(self, x):
+        """Sparse (K, 9 K) derivative of :meth:`value` with respect to ``x.ravel()``."""
+        x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
+        _, dr = circle_radius(x[0], x[1], x[2], grad=True)
+        k = np.arange(self.size)
+        cols = (3 * (k[:, None, None] + self.size * np.arange(3)[None, :, None])
+                + np.arange(3)[None, None, :])
+        return sp.csr_matrix((dr.ravel(), (np.repeat(k, 9), cols.ravel())),
+                             shape=(self.size, 9 * self.size))
+
+    def __repr__(self):
+        """Return a short description."""
+        return f"EdgeRadius(n_span={self.size})"

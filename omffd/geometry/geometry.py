@@ -1,0 +1,306 @@
+"""A geometry of several (nested) lattices, point sets and constraints, with exact derivatives."""
+
+import numpy as np
+
+from omffd.geometry.custom_variable import CustomVariable
+from omffd.geometry.global_variable import GlobalVariable
+from omffd.geometry.lattice_block import LatticeBlock
+from omffd.geometry.point_set import PointSet
+from omffd.geometry.reference_axis import ReferenceAxis
+
+__all__ = ["Geometry"]
+
+
+class Geometry:
+    """Several FFD lattices (siblings or nested), their variables, point sets and constraints.
+
+    The plain-maths counterpart of pyGeo's ``DVGeometry`` with child FFDs, on top of the
+    physics-based direct manipulation: every lattice has pilot variables (Eq. (32)) and
+    global variables along a reference axis, a child lattice moves with its parent, each point
+    of a point set moves with the innermost lattice that contains it, and constraint
+    functions (thickness grids, radii, volumes, areas) are evaluated on point sets of their
+    own. :meth:`update` sets the variables; :meth:`coordinates`, :meth:`jvp` and :meth:`vjp`
+    give the coordinates and their exact forward and reverse derivatives.
+
+    Parameters
+    ----------
+    outside : {"fixed", "error"}
+        Points of a point set that lie in no lattice stay fixed, or raise.
+
+    Examples
+    --------
+    >>> import omffd
+    >>> from omffd.geometry import Geometry, GlobalVariable, ReferenceAxis
+    >>> geo = Geometry()
+    >>> lat = omffd.Lattice.box([-0.1, 0.0, -0.1], [1.1, 2.0, 0.1], (4, 3, 2))
+    >>> _ = geo.add_lattice("wing", lat)
+    >>> geo.add_reference_axis("wing", ReferenceAxis.from_sections(lat, "j", 0.25))
+    >>> geo.add_global_variable("wing", GlobalVariable("sweep", "sweep", 2))
+    >>> geo.add_points("surface", [[0.5, 2.0, 0.0]])
+    >>> geo.update({"sweep": [0.0, 0.3]})
+    >>> geo.coordinates("surface")
+    array([[0.8, 2. , 0. ]])
+    """
+
+    def __init__(self, outside="fixed"):
+        if outside not in ("fixed", "error"):
+            raise ValueError(f"outside must be 'fixed' or 'error', got {outside!r}")
+        self.outside = outside
+        self.blocks = {}
+        self.point_sets = {}
+        self.constraints = {}
+        self._owner = {}  # variable name -> block name
+        self._values = {}
+        self._dps = None
+        self._jacs = None
+
+    # ------------------------------------------------------------------ building
+    def add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",
+                    manipulation=None, **options):
+        """Add a lattice, optionally nested in ``parent`` and with pilot points.
+
+        Parameters
+        ----------
+        name : str
+        lattice : Lattice
+            A 3-D lattice.
+        parent : str, optional
+            Name of the parent lattice (the child's control points must lie inside it).
+        pilots : (q, 3) array_like, optional
+            Pilot points; a :class:`~omffd.DirectManipulation` is built with ``options``
+            (``method``, ``energy``, ``freeze``, ``symmetry``, ...).
+        global_mode : {"lattice", "pilots"}
+            What the global variables move (see :class:`LatticeBlock`).
+        manipulation : DirectManipulation, optional
+            A prebuilt manipulation instead of ``pilots``.
+
+        Returns
+        -------
+        LatticeBlock
+        """
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"lattice name must be a non-empty str, got {name!r}")
+        if name in self.blocks:
+            raise ValueError(f"a lattice named {name!r} already exists")
+        if self.point_sets:
+            raise ValueError("add every lattice before the point sets (their points are "
+                             "assigned to lattices when they are added)")
+        if parent is not None and parent not in self.blocks:
+            raise ValueError(f"parent {parent!r} is not a lattice of this geometry; known: "
+                             f"{list(self.blocks)}")
+        if pilots is not None and manipulation is not None:
+            raise ValueError("give pilots or manipulation, not both")
+        if pilots is not None:
+            from omffd.manipulation.direct_manipulation import DirectManipulation
+
+            manipulation = DirectManipulation(lattice, pilots, **options)
+        elif options:
+            raise ValueError(f"manipulation options {sorted(options)} need pilots")
+        block = LatticeBlock(name, lattice, None if parent is None else self.blocks[parent],
+                             manipulation, global_mode)
+        self.blocks[name] = block
+        self._dps = None
+        return block
+
+    def _block(self, name):
+        if name not in self.blocks:
+            raise ValueError(f"no lattice named {name!r}; known: {list(self.blocks)}")
+        return self.blocks[name]
+
+    def _new_variable(self, name):
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"variable name must be a non-empty str, got {name!r}")
+        if name in self._owner:
+            raise ValueError(f"a variable named {name!r} already exists")
+
+    def add_reference_axis(self, lattice, axis):
+        """Attach lattice ``lattice``'s sections to a :class:`ReferenceAxis`."""
+        if not isinstance(axis, ReferenceAxis):
+            raise TypeError(f"axis must be a ReferenceAxis, got {type(axis).__name__}")
+        self._block(lattice).set_reference_axis(axis)
+
+    def add_global_variable(self, lattice, variable):
+        """Add a :class:`GlobalVariable` or :class:`CustomVariable` to a lattice."""
+        if not isinstance(variable, (GlobalVariable, CustomVariable)):
+            raise TypeError(f"variable must be a GlobalVariable or CustomVariable, got "
+                            f"{type(variable).__name__}")
+        self._new_variable(variable.name)
+        self._block(lattice).add_global_variable(variable)
+        self._owner[variable.name] = lattice
+        self._values[variable.name] = variable.value.copy()
+        self._dps = None
+
+    def add_pilot_variable(self, name, lattice, mask=None):
+        """Expose pilot displacement components of a lattice as variable ``name``; its size."""
+        self._new_variable(name)
+        size = self._block(lattice).add_pilot_variable(name, mask)
+        self._owner[name] = lattice
+        self._values[name] = np.zeros(size)
+        self._dps = None
+        return size
+
+    def add_points(self, name, points):
+        """Add (or replace) a point set; its points are assigned to lattices now."""
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"point set name must be a non-empty str, got {name!r}")
+        if not self.blocks:
+            raise ValueError("add a lattice before the point sets")
+        self.point_sets[name] = PointSet(points, list(self.blocks.values()), self.outside, name)
+
+    def add_constraint(self, name, constraint, scaled=False):
+        """Add a constraint function (``ThicknessGrid``, ``EdgeRadius``, ...) on its own points.
+
+        Parameters
+        ----------
+        name : str
+        constraint : object
+            With ``points`` (K, 3), ``size``, ``value(x)`` and ``gradient(x)``.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        """
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"constraint name must be a non-empty str, got {name!r}")
+        if name in self.constraints or name in self.point_sets:
+            raise ValueError(f"a constraint or point set named {name!r} already exists")
+        for attr in ("points", "size", "value", "gradient"):
+            if not hasattr(constraint, attr):
+                raise TypeError(f"constraint {name!r} has no {attr!r}")
+        ps = PointSet(constraint.points, list(self.blocks.values()), self.outside, name)
+        base = np.asarray(constraint.value(constraint.points), dtype=float)
+        if scaled and np.any(base == 0):
+            raise ValueError(f"constraint {name!r} is zero on the undeformed geometry at "
+                             f"entries {np.flatnonzero(base == 0)[:10].tolist()}: cannot scale")
+        scale = 1.0 / base if scaled else np.ones_like(base)
+        self.constraints[name] = (constraint, ps, scale)
+
+    # ------------------------------------------------------------------ variables
+    @property
+    def variables(self):
+        """name -> size of every variable."""
+        return {n: self._values[n].size for n in self._owner}
+
+    def values(self):
+        """Current values of the variables (copies)."""
+        return {n: v.copy() for n, v in self._values.items()}
+
+    def update(self, values=None):
+        """Set variables (name -> values; others keep theirs) and recompute the lattices.
+
+        Parameters
+        ----------
+        values : dict, optional
+        """
+        values = {} if values is None else values
+        unknown = [k for k in values if k not in self._owner]
+        if unknown:
+            raise ValueError(f"unknown variables {unknown}; known: {list(self._owner)}")
+        for k, v in values.items():
+            v = np.asarray(v, dtype=float).reshape(-1)
+            if v.shape != self._values[k].shape or not np.all(np.isfinite(v)):
+                raise ValueError(f"variable {k!r} needs {self._values[k].size} finite values, "
+                                 f"got shape {np.shape(values[k])}")
+            self._values[k] = v.copy()
+        dps, jacs = [], []
+        index = {name: b for b, name in enumerate(self.blocks)}
+        for block in self.blocks.values():  # parents come before their children
+            dp, jac = block.local(self._values)
+            if block.parent is not None:
+                p = index[block.parent.name]
+                dp = dp + block.from_parent(dps[p])
+                for k, j in jacs[p].items():
+                    moved = block.from_parent(j.reshape(block.parent.n, -1)).reshape(
+                        block.n * 3, -1)
+                    jac[k] = jac[k] + moved if k in jac else moved
+            dps.append(dp)
+            jacs.append(jac)
+        self._dps, self._jacs = dps, jacs
+
+    def _ready(self):
+        if self._dps is None:
+            self.update()
+
+    @property
+    def lattice_displacements(self):
+        """name -> total control point displacement (n, 3) of each lattice."""
+        self._ready()
+        return dict(zip(self.blocks, self._dps))
+
+    def _points(self, name):
+        if name not in self.point_sets:
+            raise ValueError(f"no point set named {name!r}; known: {list(self.point_sets)}")
+        return self.point_sets[name]
+
+    # ------------------------------------------------------------------ results
+    def coordinates(self, name):
+        """Deformed coordinates (N, 3) of point set ``name``."""
+        self._ready()
+        return self._points(name).coordinates(self._dps)
+
+    def _lattice_jvp(self, dvalues):
+        out = []
+        for b, jac in enumerate(self._jacs):
+            d = np.zeros(self.blocks[list(self.blocks)[b]].n * 3)
+            for k, v in dvalues.items():
+                if k in jac:
+                    d += jac[k] @ np.asarray(v, dtype=float).reshape(-1)
+            out.append(d.reshape(-1, 3))
+        return out
+
+    def _lattice_vjp(self, adj):
+        grads = {}
+        for b, a in adj.items():
+            flat = a.reshape(-1)
+            for k, j in self._jacs[b].items():
+                g = j.T @ flat
+                grads[k] = grads[k] + g if k in grads else g
+        return grads
+
+    def jvp(self, name, dvalues):
+        """Forward derivative: coordinate change (N, 3) of point set ``name`` for ``dvalues``."""
+        self._ready()
+        return self._points(name).displacement(self._lattice_jvp(dvalues))
+
+    def vjp(self, name, cotangent):
+        """Reverse derivative: ``(dx/dv)^T cotangent`` by variable, for ``cotangent`` (N, 3)."""
+        self._ready()
+        grads = self._lattice_vjp(self._points(name).transpose(cotangent))
+        return {k: grads.get(k, np.zeros(n)) for k, n in self.variables.items()}
+
+    def point_jacobian(self, name):
+        """Dense ``dx/dv`` of a (small) point set by variable: name -> (N*3, size)."""
+        self._ready()
+        ps = self._points(name) if name in self.point_sets else self.constraints[name][1]
+        out = {k: np.zeros((ps.n_points * 3, n)) for k, n in self.variables.items()}
+        for b, idx, emb in ps.parts:
+            bmat = emb.blending
+            for k, j in self._jacs[b].items():
+                blk = (bmat @ j.reshape(self.blocks[list(self.blocks)[b]].n, -1)).reshape(
+                    idx.size, 3, -1)
+                out[k].reshape(ps.n_points, 3, -1)[idx] += blk
+        return out
+
+    def deformation_gradient(self, name):
+        """``dx / dx_0`` (N, 3, 3) of point set ``name`` (for upstream point sets)."""
+        self._ready()
+        return self._points(name).deformation_gradient(self._dps)
+
+    def constraint_values(self):
+        """name -> value of every constraint (scaled if asked), each a (size,) ndarray."""
+        self._ready()
+        out = {}
+        for name, (con, ps, scale) in self.constraints.items():
+            out[name] = scale * np.asarray(con.value(ps.coordinates(self._dps)), dtype=float)
+        return out
+
+    def constraint_jacobian(self, name):
+        """Exact Jacobian of constraint ``name`` by variable: name -> (size, n_var) ndarray."""
+        self._ready()
+        con, ps, scale = self.constraints[name]
+        grad = con.gradient(ps.coordinates(self._dps))
+        pj = self.point_jacobian(name)
+        return {k: scale[:, None] * np.asarray(grad @ j) for k, j in pj.items()}
+
+    def __repr__(self):
+        """Return a short description."""
+        return (f"Geometry(lattices={list(self.blocks)}, variables={list(self._owner)}, "
+                f"point_sets={list(self.point_sets)}, constraints={list(self.constraints)})")

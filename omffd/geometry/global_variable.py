@@ -1,0 +1,88 @@
+"""Global design variables along a reference axis: twist, chord, sweep, dihedral, span."""
+
+import numpy as np
+
+from omffd.basis import BSplineBasis
+
+__all__ = ["GlobalVariable"]
+
+KINDS = ("twist", "chord", "sweep", "dihedral", "stretch")
+_BASELINE = {"twist": 0.0, "chord": 1.0, "sweep": 0.0, "dihedral": 0.0, "stretch": 0.0}
+
+
+class GlobalVariable:
+    """A per-section global variable, a B-spline function of a few control values.
+
+    The value at axis parameter ``s`` is ``g(s) = sum_k N_k(s) c_k``, with ``N_k`` the
+    B-spline basis of ``n_control`` functions and degree ``min(degree, n_control - 1)`` on
+    [0, 1] (a constant for one control value), as pyGeo's ``addGlobalDV`` functions evaluate
+    a spline along the reference axis. :class:`~omffd.geometry.SectionTransform` gives the
+    meaning of each kind:
+
+    - ``"twist"``: rotation of the section about the span direction through its axis point,
+      in degrees, right-handed about ``+span``;
+    - ``"chord"``: scale factor of the section's offsets from the axis in the chord-normal
+      plane (baseline 1);
+    - ``"sweep"``: translation of the section along the chord direction (a shear in x along
+      the span), in length units;
+    - ``"dihedral"``: translation along the normal direction (a shear in z);
+    - ``"stretch"``: relative span stretch; a section at span distance ``y`` from the root
+      moves by ``g(s) y`` along the span.
+
+    Parameters
+    ----------
+    name : str
+        Design variable name.
+    kind : {"twist", "chord", "sweep", "dihedral", "stretch"}
+    n_control : int
+        Number of control values (default 1: one value for the whole axis).
+    value : float or (n_control,) array_like, optional
+        Initial control values (default the baseline: 1 for chord, 0 otherwise).
+    degree : int
+        B-spline degree of ``g`` (default 1, piecewise linear between the control values).
+
+    Examples
+    --------
+    >>> twist = GlobalVariable("twist", "twist", n_control=3)
+    >>> twist.shape_functions([0.0, 0.25, 1.0])
+    array([[1. , 0. , 0. ],
+           [0.5, 0.5, 0. ],
+           [0. , 0. , 1. ]])
+    """
+
+    def __init__(self, name, kind, n_control=1, value=None, degree=1):
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"name must be a non-empty str, got {name!r}")
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+        if isinstance(n_control, bool) or int(n_control) != n_control or n_control < 1:
+            raise ValueError(f"n_control must be an integer >= 1, got {n_control!r}")
+        if int(degree) != degree or degree < 1:
+            raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+        self.name, self.kind, self.size = name, kind, int(n_control)
+        self.baseline = _BASELINE[kind]
+        self.value = self.check(self.baseline if value is None else value)
+        self._basis = (None if self.size == 1
+                       else BSplineBasis(self.size, min(int(degree), self.size - 1)))
+
+    def check(self, value):
+        """Return ``value`` as a finite (n_control,) float array, or raise naming it."""
+        v = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.size,))
+                     if np.ndim(value) == 0 else value, dtype=float)
+        if v.shape != (self.size,):
+            raise ValueError(f"global variable {self.name!r} needs {self.size} values, got "
+                             f"shape {np.shape(value)}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"global variable {self.name!r} must be finite")
+        return v
+
+    def shape_functions(self, s):
+        """The (N, n_control) matrix ``N_k(s)`` at axis parameters ``s``."""
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
+        if self._basis is None:
+            return np.ones((s.size, 1))
+        return self._basis.dense(s)
+
+    def __repr__(self):
+        """Return a short description."""
+        return f"GlobalVariable({self.name!r}, {self.kind!r}, n_control={self.size})"

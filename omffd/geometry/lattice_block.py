@@ -1,0 +1,172 @@
+"""One lattice of a geometry: its pilots, global variables, and place in the lattice tree."""
+
+import numpy as np
+
+from omffd.geometry.section_transform import SectionTransform
+
+__all__ = ["LatticeBlock"]
+
+_MODES = ("lattice", "pilots")
+
+
+class LatticeBlock:
+    """A lattice with its local variables, possibly nested in a parent lattice.
+
+    The block's own control point displacement is, with ``T`` the pilot operator of its
+    :class:`~omffd.DirectManipulation` (Eq. (32)), ``dX`` the pilot variables scattered into
+    (q, 3) and ``G`` the :class:`~omffd.geometry.SectionTransform` of its global variables,
+
+    - ``global_mode="lattice"`` (global first, pilots on top):
+      ``dP = (G(P_0) - P_0) + T dX + dP_0`` -- the globals move the control points, and the
+      pilots move by ``dX`` relative to where the globals put them;
+    - ``global_mode="pilots"``: ``dP = T (G(X_0) - X_0 + dX) + dP_0`` -- the globals move the
+      pilot points (e.g. twist the 60 % section by 2 degrees) and the minimum-energy lattice
+      follows;
+
+    ``dP_0`` is the response to the right-hand sides of linear constraints of the manipulation
+    (zero without them). A child block's control points are embedded in its parent and move
+    with it: its total displacement is ``dP_local + b_parent(P_0) dP_parent``.
+
+    Build blocks through :meth:`omffd.geometry.Geometry.add_lattice`.
+
+    Parameters
+    ----------
+    name : str
+    lattice : Lattice
+        A 3-D lattice.
+    parent : LatticeBlock, optional
+    manipulation : DirectManipulation, optional
+        Pilot points on ``lattice`` (linear: no geometric constraints).
+    global_mode : {"lattice", "pilots"}
+    """
+
+    def __init__(self, name, lattice, parent=None, manipulation=None, global_mode="lattice"):
+        if getattr(lattice, "dim", None) != 3:
+            raise ValueError(f"lattice {name!r} must be a 3-D omffd.Lattice")
+        if global_mode not in _MODES:
+            raise ValueError(f"global_mode must be one of {_MODES}, got {global_mode!r}")
+        if global_mode == "pilots" and manipulation is None:
+            raise ValueError(f"lattice {name!r}: global_mode='pilots' needs pilots")
+        if manipulation is not None:
+            if manipulation.space is not lattice:
+                raise ValueError(f"lattice {name!r}: the manipulation is built on another space")
+            if not manipulation.is_linear:
+                raise ValueError(f"lattice {name!r}: geometric constraints inside the "
+                                 "manipulation are not supported here; constrain the geometry "
+                                 "with the geometry's constraint outputs instead")
+        self.name, self.lattice, self.parent = name, lattice, parent
+        self.manipulation, self.global_mode = manipulation, global_mode
+        self.depth = 0 if parent is None else parent.depth + 1
+        self.transform = None
+        self.pilot_variables = {}  # name -> flat indices into dX.ravel()
+        self._values = {}
+        self.n = lattice.n
+        if manipulation is not None:
+            self._op = np.asarray(manipulation.operator)
+            self._offset = manipulation.solve(np.zeros((manipulation.q, 3))).ravel()
+        else:
+            self._op, self._offset = None, np.zeros(self.n * 3)
+        self.parent_embedding = None
+        if parent is not None:
+            pts = np.asarray(lattice.control_points).reshape(-1, 3)
+            try:
+                self.parent_embedding = parent.lattice.embed(pts, outside="error")
+            except ValueError as err:
+                raise ValueError(f"child lattice {name!r} must lie inside its parent "
+                                 f"{parent.name!r}: {err}") from err
+            self._to_parent = self.parent_embedding.blending.tocsr()
+
+    # ------------------------------------------------------------------ variables
+    def set_reference_axis(self, axis):
+        """Attach the lattice control points (or, in ``"pilots"`` mode, the pilots) to ``axis``."""
+        if self.transform is not None and self.transform.variables:
+            raise ValueError(f"lattice {self.name!r} already has global variables on its axis")
+        pts = (self.manipulation.pilots if self.global_mode == "pilots"
+               else np.asarray(self.lattice.control_points).reshape(-1, 3))
+        self.transform = SectionTransform(axis, pts)
+
+    def add_global_variable(self, variable):
+        """Add a global variable (needs a reference axis)."""
+        if self.transform is None:
+            raise ValueError(f"lattice {self.name!r} has no reference axis: add one first")
+        self.transform.add(variable)
+        self._values[variable.name] = variable.value
+
+    def add_pilot_variable(self, name, mask=None):
+        """Expose pilot displacement components as a variable; return its size.
+
+        Parameters
+        ----------
+        name : str
+        mask : (q, 3) array_like of bool, optional
+            Components in the variable, point-major (default all).
+        """
+        dm = self.manipulation
+        if dm is None:
+            raise ValueError(f"lattice {self.name!r} has no pilots")
+        m = np.ones((dm.q, 3), dtype=bool) if mask is None else np.asarray(mask)
+        if m.shape != (dm.q, 3) or m.dtype != bool:
+            raise ValueError(f"pilot variable {name!r}: mask must be a boolean (q, 3) = "
+                             f"{(dm.q, 3)} array, got {m.dtype} {m.shape}")
+        sel = np.flatnonzero(m.ravel())
+        if sel.size == 0:
+            raise ValueError(f"pilot variable {name!r}: mask selects no component")
+        for other, osel in self.pilot_variables.items():
+            both = np.intersect1d(sel, osel)
+            if both.size:
+                i, a = divmod(int(both[0]), 3)
+                raise ValueError(f"pilot variable {name!r}: pilot {i} ({'xyz'[a]}) is already "
+                                 f"in {other!r}")
+        self.pilot_variables[name] = sel
+        self._values[name] = np.zeros(sel.size)
+        return sel.size
+
+    @property
+    def variables(self):
+        """name -> size of the block's own variables."""
+        out = {n: s.size for n, s in self.pilot_variables.items()}
+        if self.transform is not None:
+            out.update({n: v.size for n, v in self.transform.variables.items()})
+        return out
+
+    # ------------------------------------------------------------------ evaluation
+    def local(self, values):
+        """The block's own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
+        q3 = 0 if self.manipulation is None else self.manipulation.q * 3
+        dx = np.zeros(q3)
+        jac = {}
+        for name, sel in self.pilot_variables.items():
+            v = np.asarray(values.get(name, self._values[name]), dtype=float).reshape(-1)
+            if v.shape != sel.shape or not np.all(np.isfinite(v)):
+                raise ValueError(f"pilot variable {name!r} needs {sel.size} finite values, "
+                                 f"got shape {np.shape(values.get(name))}")
+            dx[sel] = v
+            jac[name] = self._op[:, sel]
+        dp = self._offset.copy()
+        if self.transform is not None and self.transform.variables:
+            own = {k: values[k] for k in self.transform.variables if k in values}
+            moved = self.transform.apply(own) - self.transform.points
+            gjac = self.transform.jacobian(own)
+            if self.global_mode == "lattice":
+                dp += moved.ravel()
+                jac.update(gjac)
+            else:
+                dx += moved.ravel()
+                jac.update({k: self._op @ j for k, j in gjac.items()})
+        if q3:
+            dp += self._op @ dx
+        return dp.reshape(self.n, 3), jac
+
+    def from_parent(self, array):
+        """Map parent control point quantities (n_parent, k) to this block's (n, k)."""
+        return self._to_parent @ array
+
+    def to_parent(self, array):
+        """Transpose of :meth:`from_parent`: (n, k) -> (n_parent, k)."""
+        return self._to_parent.T @ array
+
+    def __repr__(self):
+        """Return a short description."""
+        parent = None if self.parent is None else self.parent.name
+        return (f"LatticeBlock({self.name!r}, n={self.n}, parent={parent!r}, "
+                f"variables={list(self.variables)})")

@@ -1,0 +1,116 @@
+"""A point set of a geometry: each point owned by the innermost lattice that contains it."""
+
+import numpy as np
+
+__all__ = ["PointSet"]
+
+_OUTSIDE = ("fixed", "error")
+_GRAD_CHUNK = 32768
+
+
+class PointSet:
+    """Points embedded in the lattices of a geometry, each in one lattice only.
+
+    A point belongs to the innermost (deepest nested) lattice that contains it; among
+    lattices of equal depth, to the first one added. It then moves as ``x = x_0 + b dP`` with
+    ``dP`` the total displacement of that lattice (its own variables plus its parents'
+    motion, see :class:`~omffd.geometry.LatticeBlock`). Points in no lattice stay fixed
+    (``outside="fixed"``) or are an error (``outside="error"``).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Undeformed coordinates (copied, read-only).
+    blocks : sequence of LatticeBlock
+        The lattices, in the order they were added.
+    outside : {"fixed", "error"}
+    name : str
+        For error messages.
+
+    Attributes
+    ----------
+    owner : (N,) int ndarray
+        Index into ``blocks`` of each point's lattice, -1 for points that stay fixed.
+    parts : list of (int, (k,) int ndarray, Embedding)
+        Per lattice that owns points: its index, the point indices, their embedding.
+    """
+
+    def __init__(self, points, blocks, outside="fixed", name="points"):
+        if outside not in _OUTSIDE:
+            raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+        pts = np.array(points, dtype=float)
+        if pts.ndim == 1 and pts.size % 3 == 0:
+            pts = pts.reshape(-1, 3)
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise ValueError(f"point set {name!r} must have shape (N, 3) or (3 N,), got "
+                             f"{np.shape(points)}")
+        if not np.all(np.isfinite(pts)):
+            bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))[:10]
+            raise ValueError(f"point set {name!r}: points {bad.tolist()} are not finite")
+        pts.setflags(write=False)
+        self.points, self.name = pts, name
+        owner = np.full(pts.shape[0], -1)
+        depth = np.full(pts.shape[0], -1)
+        for b, block in enumerate(blocks):
+            inside = block.lattice.locate(pts, outside="fixed")[2]
+            take = inside & (block.depth > depth)
+            owner[take] = b
+            depth[take] = block.depth
+        if outside == "error" and np.any(owner < 0):
+            bad = np.flatnonzero(owner < 0)
+            raise ValueError(f"point set {name!r}: {bad.size} of {pts.shape[0]} points lie in "
+                             f"no lattice (outside='error'); first indices: {bad[:10].tolist()}")
+        self.owner = owner
+        self.parts = []
+        for b, block in enumerate(blocks):
+            idx = np.flatnonzero(owner == b)
+            if idx.size:
+                self.parts.append((b, idx, block.lattice.embed(pts[idx], outside="fixed")))
+
+    @property
+    def n_points(self):
+        """Number of points ``N``."""
+        return self.points.shape[0]
+
+    def displacement(self, dps):
+        """Point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
+        out = np.zeros(self.points.shape)
+        for b, idx, emb in self.parts:
+            out[idx] = emb.displacement(dps[b])
+        return out
+
+    def coordinates(self, dps):
+        """Deformed coordinates (N, 3)."""
+        out = self.displacement(dps)
+        out += self.points
+        return out
+
+    def transpose(self, cot):
+        """``b^T`` applied per lattice: cotangents (N, 3) -> {b: (n_b, 3)}."""
+        cot = np.asarray(cot, dtype=float).reshape(self.points.shape)
+        return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self.parts}
+
+    def deformation_gradient(self, dps):
+        """``dx / dx_0`` per point, (N, 3, 3): identity plus the lattice displacement gradient.
+
+        Moving an undeformed point moves its parametric coordinates, so its deformed position
+        changes by ``(I + sum_k dP_k (x) grad b_k(x_0)) dx_0`` (the gradients of Eq. (25)).
+        """
+        out = np.broadcast_to(np.eye(3), (self.n_points, 3, 3)).copy()
+        for b, idx, emb in self.parts:
+            space = emb.space
+            dp = np.asarray(dps[b], dtype=float)
+            for a in range(0, idx.size, _GRAD_CHUNK):
+                sl = slice(a, a + _GRAD_CHUNK)
+                cols, _, grads = space.shape_functions(emb.params[sl], grad=True)
+                ok = emb.inside[sl]
+                # grad u [n, i, j] = sum_m dP[cols[n, m], i] db_m/dx_j
+                gu = np.einsum("nmi,nmj->nij", dp[cols], grads)
+                gu[~ok] = 0.0
+                out[idx[sl]] += gu
+        return out
+
+    def __repr__(self):
+        """Return a short description."""
+        return (f"PointSet({self.name!r}, N={self.n_points}, "
+                f"fixed={int(np.count_nonzero(self.owner < 0))})")

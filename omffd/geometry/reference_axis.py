@@ -1,0 +1,169 @@
+"""Reference axis: a B-spline curve along a lifting surface (e.g. its quarter-chord line)."""
+
+import numpy as np
+
+from omffd.basis import BSplineBasis
+
+__all__ = ["ReferenceAxis"]
+
+_AXES = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
+_DIRECTIONS = {"i": 0, "j": 1, "k": 2, 0: 0, 1: 1, 2: 2}
+_SAMPLES = 257
+_NEWTON = 8
+
+
+def axis_index(value, name):
+    """Return the coordinate index 0, 1 or 2 of ``value`` ("x", "y", "z" or an int)."""
+    if isinstance(value, (bool, np.bool_)) or value not in _AXES:
+        raise ValueError(f"{name} must be one of 'x', 'y', 'z', 0, 1, 2, got {value!r}")
+    return _AXES[value]
+
+
+class ReferenceAxis:
+    """A curve through given points, parameterized by ``s`` in [0, 1] from its first point.
+
+    The curve interpolates ``points`` at their normalized chord-length parameters with a
+    B-spline of degree ``min(degree, K - 1)`` (degree 1 is the polyline through the points).
+    Points are attached to the axis by their parameter :meth:`project` (the closest point of
+    the curve), and the global variables of :class:`~omffd.geometry.SectionTransform` act on
+    their offsets from it, as pyGeo's ``addRefAxis`` does.
+
+    Parameters
+    ----------
+    points : (K, 3) array_like
+        Points on the axis, K >= 2, consecutive points distinct, ordered from root to tip.
+    degree : int
+        B-spline degree (default 1).
+    span_axis, chord_axis : {"x", "y", "z", 0, 1, 2}
+        Global coordinate directions of the span (rotation axis of the twist) and of the
+        chord (default ``"y"`` and ``"x"``); the third is the normal (dihedral) direction.
+
+    Attributes
+    ----------
+    points : (K, 3) ndarray
+        The given points (read-only).
+    params : (K,) ndarray
+        Their parameters along the curve.
+    span, chord, normal : (3,) ndarray
+        Unit vectors of the frame.
+
+    Examples
+    --------
+    >>> axis = ReferenceAxis([[0.25, 0.0, 0.0], [0.5, 4.0, 0.0]])
+    >>> axis.evaluate([0.5])
+    array([[0.375, 2.   , 0.   ]])
+    """
+
+    def __init__(self, points, degree=1, span_axis="y", chord_axis="x"):
+        pts = np.array(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] < 2:
+            raise ValueError(f"points must have shape (K, 3) with K >= 2, got {np.shape(points)}")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("points must be finite")
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        if np.any(seg == 0):
+            raise ValueError(f"points {int(np.flatnonzero(seg == 0)[0])} and "
+                             f"{int(np.flatnonzero(seg == 0)[0]) + 1} coincide")
+        if int(degree) != degree or degree < 1:
+            raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+        s_i, c_i = axis_index(span_axis, "span_axis"), axis_index(chord_axis, "chord_axis")
+        if s_i == c_i:
+            raise ValueError("span_axis and chord_axis must differ")
+        eye = np.eye(3)
+        self.span, self.chord = eye[s_i], eye[c_i]
+        self.normal = np.cross(self.span, self.chord)
+        self.normal = np.abs(self.normal)  # the remaining global direction, positive
+        self.span_index, self.chord_index = s_i, c_i
+        self.params = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
+        p = min(int(degree), pts.shape[0] - 1)
+        knots = None
+        if p > 1:  # averaged knots (de Boor), so that the collocation matrix is regular
+            inner = [self.params[j: j + p].mean() for j in range(1, pts.shape[0] - p)]
+            knots = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
+        self.basis = BSplineBasis(pts.shape[0], p, knots)
+        colloc = self.basis.dense(self.params)
+        self._control = np.linalg.solve(colloc, pts)
+        pts.setflags(write=False)
+        self.points = pts
+        self.params.setflags(write=False)
+
+    @classmethod
+    def from_sections(cls, lattice, direction="j", chord_fraction=None, degree=1,
+                      span_axis="y", chord_axis="x"):
+        """Axis through the centroids of the control-point sections of a lattice.
+
+        Parameters
+        ----------
+        lattice : Lattice
+            A 3-D lattice.
+        direction : {"i", "j", "k", 0, 1, 2}
+            Lattice index direction along the span: section ``m`` is the set of control
+            points with that index equal to ``m``.
+        chord_fraction : float, optional
+            Place each axis point at this fraction of its section's extent along
+            ``chord_axis`` (0.25 gives the quarter-chord line of a lattice that hugs the
+            wing) instead of at the centroid.
+        degree, span_axis, chord_axis
+            As in :class:`ReferenceAxis`.
+
+        Returns
+        -------
+        ReferenceAxis
+        """
+        if getattr(lattice, "dim", None) != 3:
+            raise ValueError("lattice must be a 3-D omffd.Lattice")
+        if isinstance(direction, (bool, np.bool_)) or direction not in _DIRECTIONS:
+            raise ValueError(f"direction must be one of 'i', 'j', 'k', 0, 1, 2, got "
+                             f"{direction!r}")
+        d = _DIRECTIONS[direction]
+        cp = np.moveaxis(np.asarray(lattice.control_points), d, 0).reshape(
+            lattice.shape[d], -1, 3)
+        pts = cp.mean(axis=1)
+        if chord_fraction is not None:
+            f = float(chord_fraction)
+            if not 0.0 <= f <= 1.0:
+                raise ValueError(f"chord_fraction must lie in [0, 1], got {chord_fraction!r}")
+            c = axis_index(chord_axis, "chord_axis")
+            lo, hi = cp[:, :, c].min(axis=1), cp[:, :, c].max(axis=1)
+            pts[:, c] = lo + f * (hi - lo)
+        return cls(pts, degree=degree, span_axis=span_axis, chord_axis=chord_axis)
+
+    def evaluate(self, s, deriv=False):
+        """Points of the curve (or its tangents ``dC/ds``) at parameters ``s``, shape (N, 3)."""
+        s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
+        return self.basis.dense(s, deriv=deriv) @ self._control
+
+    def project(self, points):
+        """Parameters of the closest points of the curve, shape (N,).
+
+        A coarse sampling of the curve gives a start, refined by Gauss-Newton steps on
+        ``(C(s) - x) . C'(s) = 0`` and clipped to [0, 1].
+
+        Parameters
+        ----------
+        points : (N, 3) array_like
+        """
+        x = np.asarray(points, dtype=float)
+        if x.ndim != 2 or x.shape[1] != 3:
+            raise ValueError(f"points must have shape (N, 3), got {np.shape(points)}")
+        grid = np.linspace(0.0, 1.0, _SAMPLES)
+        curve = self.evaluate(grid)
+        s = np.empty(x.shape[0])
+        for a in range(0, x.shape[0], 4096):
+            d2 = ((x[a: a + 4096, None, :] - curve[None]) ** 2).sum(axis=2)
+            s[a: a + 4096] = grid[np.argmin(d2, axis=1)]
+        for _ in range(_NEWTON):
+            tan = self.evaluate(s, deriv=True)
+            res = np.einsum("ij,ij->i", self.evaluate(s) - x, tan)
+            s = np.clip(s - res / np.maximum(np.einsum("ij,ij->i", tan, tan), 1e-300), 0, 1)
+        return s
+
+    @property
+    def root(self):
+        """The first point of the axis, ``C(0)``."""
+        return self.points[0]
+
+    def __repr__(self):
+        """Return a short description."""
+        return (f"ReferenceAxis(K={self.points.shape[0]}, degree={self.basis.degree}, "
+                f"span={'xyz'[self.span_index]!r}, chord={'xyz'[self.chord_index]!r})")

@@ -1,0 +1,72 @@
+"""Area of a triangulated surface: wetted, or projected along an axis (planform)."""
+
+import numpy as np
+import scipy.sparse as sp
+
+from omffd.geometry.ray_cast import check_triangulation
+from omffd.geometry.reference_axis import axis_index
+
+__all__ = ["SurfaceArea"]
+
+
+class SurfaceArea:
+    """Wetted area ``sum_t |n_t| / 2`` or projected area of a triangulation.
+
+    With ``axis`` the area is projected on the plane normal to that axis, counting the
+    triangles that face ``+axis`` (``sum_t max(n_t . e, 0) / 2``): for a closed wing and
+    ``axis="z"`` this is the planform area, as pyGeo's ``addProjectedAreaConstraint``.
+
+    Parameters
+    ----------
+    vertices : (M, 3) array_like
+    triangles : (T, 3) array_like of int
+    axis : {"x", "y", "z", 0, 1, 2}, optional
+
+    Examples
+    --------
+    >>> area = SurfaceArea([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    >>> area.value(area.points)
+    array([0.5])
+    """
+
+    size = 1
+
+    def __init__(self, vertices, triangles, axis=None):
+        v, t = check_triangulation(vertices, triangles, "SurfaceArea")
+        self.points, self.triangles = v, t
+        self.points.setflags(write=False)
+        self.axis = None if axis is None else axis_index(axis, "axis")
+
+    def _normals(self, x):
+        x = np.asarray(x, dtype=float).reshape(-1, 3)
+        t = self.triangles
+        a = x[t[:, 0]]
+        e1, e2 = x[t[:, 1]] - a, x[t[:, 2]] - a
+        return e1, e2, np.cross(e1, e2)
+
+    def value(self, x):
+        """Area, shape (1,), for vertex coordinates ``x`` (M, 3)."""
+        _, _, n = self._normals(x)
+        if self.axis is None:
+            return np.array([np.linalg.norm(n, axis=1).sum() / 2.0])
+        return np.array([np.maximum(n[:, self.axis], 0.0).sum() / 2.0])
+
+    def gradient(self, x):
+        """Sparse (1, 3 M) derivative with respect to ``x.ravel()``."""
+        e1, e2, n = self._normals(x)
+        if self.axis is None:
+            m = n / np.linalg.norm(n, axis=1)[:, None]
+        else:
+            m = np.zeros_like(n)
+            m[:, self.axis] = n[:, self.axis] > 0
+        db, dc = np.cross(e2, m) / 2.0, np.cross(m, e1) / 2.0
+        vals = np.stack([-(db + dc), db, dc], axis=1).ravel()
+        cols = (3 * self.triangles[:, :, None] + np.arange(3)).ravel()
+        g = sp.csr_matrix((vals, (np.zeros(cols.size, dtype=int), cols)),
+                          shape=(1, self.points.size))
+        g.sum_duplicates()
+        return g
+
+    def __repr__(self):
+        """Return a short description."""
+        return f"SurfaceArea(T={self.triangles.shape[0]}, axis={self.axis})"
