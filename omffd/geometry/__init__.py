@@ -16,6 +16,7 @@ import importlib
 _LAZY = {
     "CustomVariable": "omffd.geometry.custom_variable",
     "EdgeRadius": "omffd.geometry.edge_radius",
+    "closed_wing": "omffd.geometry.naca_wing",
     "EnclosedVolume": "omffd.geometry.enclosed_volume",
     "Geometry": "omffd.geometry.geometry",
     "GlobalVariable": "omffd.geometry.global_variable",
