@@ -44,7 +44,7 @@ class EnclosedVolume:
 
     @classmethod
     def from_thickness_grid(cls, grid):
-        """The closed block between the upper and lower points of a thickness grid.
+        """Close the block between the upper and lower points of a thickness grid.
 
         Parameters
         ----------

@@ -176,11 +176,11 @@ class Geometry:
     # ------------------------------------------------------------------ variables
     @property
     def variables(self):
-        """name -> size of every variable."""
+        """Name -> size of every variable."""
         return {n: self._values[n].size for n in self._owner}
 
     def values(self):
-        """Current values of the variables (copies)."""
+        """Return copies of the current values of the variables."""
         return {n: v.copy() for n, v in self._values.items()}
 
     def update(self, values=None):
@@ -221,7 +221,7 @@ class Geometry:
 
     @property
     def lattice_displacements(self):
-        """name -> total control point displacement (n, 3) of each lattice."""
+        """Name -> total control point displacement (n, 3) of each lattice."""
         self._ready()
         return dict(zip(self.blocks, self._dps))
 
@@ -285,7 +285,7 @@ class Geometry:
         return self._points(name).deformation_gradient(self._dps)
 
     def constraint_values(self):
-        """name -> value of every constraint (scaled if asked), each a (size,) ndarray."""
+        """Name -> value of every constraint (scaled if asked), each a (size,) ndarray."""
         self._ready()
         out = {}
         for name, (con, ps, scale) in self.constraints.items():

@@ -77,7 +77,7 @@ class GlobalVariable:
         return v
 
     def shape_functions(self, s):
-        """The (N, n_control) matrix ``N_k(s)`` at axis parameters ``s``."""
+        """Return the (N, n_control) matrix ``N_k(s)`` at axis parameters ``s``."""
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
         if self._basis is None:
             return np.ones((s.size, 1))

@@ -123,7 +123,7 @@ class LatticeBlock:
 
     @property
     def variables(self):
-        """name -> size of the block's own variables."""
+        """Name -> size of the block's own variables."""
         out = {n: s.size for n, s in self.pilot_variables.items()}
         if self.transform is not None:
             out.update({n: v.size for n, v in self.transform.variables.items()})
@@ -131,7 +131,7 @@ class LatticeBlock:
 
     # ------------------------------------------------------------------ evaluation
     def local(self, values):
-        """The block's own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
+        """Return the block's own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
         q3 = 0 if self.manipulation is None else self.manipulation.q * 3
         dx = np.zeros(q3)
         jac = {}

@@ -6,7 +6,7 @@ __all__ = ["closed_wing"]
 
 
 def closed_wing(y, chord=1.0, leading_edge=0.0, code="0012", n_chord=21, n_span=None):
-    """Closed, outward-oriented triangulation of a straight wing of NACA 4-digit sections.
+    """Triangulate (closed, outward-oriented) of a straight wing of NACA 4-digit sections.
 
     Parameters
     ----------

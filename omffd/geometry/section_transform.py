@@ -96,7 +96,7 @@ class SectionTransform:
         return rot, drot
 
     def apply(self, values):
-        """New positions of the points, shape (M, 3).
+        """Return the new positions of the points, shape (M, 3).
 
         Parameters
         ----------
