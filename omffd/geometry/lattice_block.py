@@ -131,7 +131,7 @@ class LatticeBlock:
 
     # ------------------------------------------------------------------ evaluation
     def local(self, values):
-        """Return the block's own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
+        """Return the own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
         q3 = 0 if self.manipulation is None else self.manipulation.q * 3
         dx = np.zeros(q3)
         jac = {}
