@@ -102,7 +102,8 @@ class Geometry:
         self._dps = None
         return block
 
-    def _block(self, name):
+    def block(self, name):
+        """Return the :class:`LatticeBlock` named ``name``."""
         if name not in self.blocks:
             raise ValueError(f"no lattice named {name!r}; known: {list(self.blocks)}")
         return self.blocks[name]
@@ -117,7 +118,7 @@ class Geometry:
         """Attach lattice ``lattice``'s sections to a :class:`ReferenceAxis`."""
         if not isinstance(axis, ReferenceAxis):
             raise TypeError(f"axis must be a ReferenceAxis, got {type(axis).__name__}")
-        self._block(lattice).set_reference_axis(axis)
+        self.block(lattice).set_reference_axis(axis)
 
     def add_global_variable(self, lattice, variable):
         """Add a :class:`GlobalVariable` or :class:`CustomVariable` to a lattice."""
@@ -125,7 +126,7 @@ class Geometry:
             raise TypeError(f"variable must be a GlobalVariable or CustomVariable, got "
                             f"{type(variable).__name__}")
         self._new_variable(variable.name)
-        self._block(lattice).add_global_variable(variable)
+        self.block(lattice).add_global_variable(variable)
         self._owner[variable.name] = lattice
         self._values[variable.name] = variable.value.copy()
         self._dps = None
@@ -133,7 +134,7 @@ class Geometry:
     def add_pilot_variable(self, name, lattice, mask=None):
         """Expose pilot displacement components of a lattice as variable ``name``; its size."""
         self._new_variable(name)
-        size = self._block(lattice).add_pilot_variable(name, mask)
+        size = self.block(lattice).add_pilot_variable(name, mask)
         self._owner[name] = lattice
         self._values[name] = np.zeros(size)
         self._dps = None

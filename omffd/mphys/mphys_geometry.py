@@ -1,0 +1,195 @@
+"""MPhys geometry component: pyGeo ``OM_DVGEOCOMP`` conventions over omffd's geometry."""
+
+import numpy as np
+
+from omffd.geometry.custom_variable import CustomVariable
+from omffd.geometry.edge_radius import EdgeRadius
+from omffd.geometry.enclosed_volume import EnclosedVolume
+from omffd.geometry.global_variable import GlobalVariable
+from omffd.geometry.ray_cast import check_triangulation
+from omffd.geometry.reference_axis import ReferenceAxis
+from omffd.geometry.surface_area import SurfaceArea
+from omffd.geometry.thickness_grid import ThicknessGrid
+from omffd.om.geometry_comp import GeometryComp
+
+__all__ = ["MPhysGeometry"]
+
+
+class MPhysGeometry(GeometryComp):
+    """Geometry component for MPhys models, configured like pyGeo's ``OM_DVGEOCOMP``.
+
+    Add it to an ``mphys.Multipoint`` group and call its ``nom_*`` methods from the group's
+    ``configure`` (they add inputs and outputs, as pyGeo's do):
+
+    - :meth:`nom_add_discipline_coords` -- input ``x_<discipline>_in`` (undeformed
+      coordinates from the discipline's mesh component, flattened) and output
+      ``x_<discipline>0`` (deformed), to connect to the scenarios;
+    - :meth:`nom_add_lattice`, :meth:`nom_add_ref_axis` -- lattices (several, nested with
+      ``parent=``) and reference axes;
+    - :meth:`nom_add_global_dv`, :meth:`nom_add_custom_dv`, :meth:`nom_add_pilot_dv` --
+      design variables, each an input of its size (``add_design_var`` it);
+    - :meth:`nom_set_constraint_surface`, :meth:`nom_add_thickness_constraints_2d`,
+      :meth:`nom_add_volume_constraint`, :meth:`nom_add_le_radius_constraints`,
+      :meth:`nom_add_te_radius_constraints`, :meth:`nom_add_area_constraint` -- constraint
+      outputs (``add_constraint`` them), scaled by their baseline by default.
+
+    Unlike ``OM_DVGEOCOMP``, the deformed coordinates have exact partials with respect to the
+    incoming coordinates too, so the geometry may sit downstream of another geometry stage.
+    The variables are serial (not distributed). Lengths are in ``units`` (default ``"m"``).
+
+    Examples
+    --------
+    >>> import omffd, openmdao.api as om
+    >>> class Model(om.Group):
+    ...     def setup(self):
+    ...         self.add_subsystem("geometry", MPhysGeometry())
+    ...     def configure(self):
+    ...         geo = self.geometry
+    ...         geo.nom_add_discipline_coords("aero", np.array([[0.5, 1.0, 0.0]]))
+    ...         geo.nom_add_lattice("wing", omffd.Lattice.box([0, 0, -1], [1, 2, 1], (3, 3, 2)))
+    ...         geo.nom_add_ref_axis("wing")
+    ...         geo.nom_add_global_dv("twist", "wing", "twist", n_control=2)
+    >>> prob = om.Problem(Model())
+    >>> _ = prob.setup()
+    """
+
+    def initialize(self):
+        """Declare the options (``units`` defaults to metres, as MPhys)."""
+        super().initialize()
+        self.options["units"] = "m"
+        self._surfaces = {}
+
+    def setup(self):
+        """Start from an empty geometry; the ``nom_*`` methods fill it during configure."""
+        if self.options["geometry"] is not None:
+            raise ValueError(f"{self.msginfo}: MPhysGeometry builds its geometry through its "
+                             "nom_* methods; use GeometryComp for a prebuilt one")
+        self._coords = {}
+        self._surfaces = {}
+        super().setup()
+
+    # ------------------------------------------------------------------ coordinates
+    def nom_add_discipline_coords(self, discipline, points=None):
+        """Add input ``x_<discipline>_in`` and output ``x_<discipline>0``.
+
+        Parameters
+        ----------
+        discipline : str
+            E.g. ``"aero"`` or ``"struct"``.
+        points : (N, 3) or (3 N,) array_like, optional
+            Undeformed coordinates; if omitted the input takes its shape from its connection
+            and the points are embedded at the first run.
+        """
+        if not isinstance(discipline, str) or not discipline:
+            raise TypeError(f"{self.msginfo}: discipline must be a non-empty str")
+        self.add_coordinates(f"x_{discipline}0", f"x_{discipline}_in", points)
+
+    # ------------------------------------------------------------------ lattices
+    def nom_add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",
+                        **options):
+        """Add a lattice (see :meth:`omffd.geometry.Geometry.add_lattice`)."""
+        self.geometry.add_lattice(name, lattice, parent=parent, pilots=pilots,
+                                  global_mode=global_mode, **options)
+
+    def nom_add_ref_axis(self, lattice, points=None, direction="j", chord_fraction=0.25,
+                         degree=1, span_axis="y", chord_axis="x"):
+        """Attach a lattice to a reference axis through ``points``, or through its sections.
+
+        Parameters
+        ----------
+        lattice : str
+        points : (K, 3) array_like, optional
+            Axis points; by default the lattice sections along ``direction`` at
+            ``chord_fraction`` of their chord (the quarter-chord line).
+        direction, chord_fraction, degree, span_axis, chord_axis
+            See :class:`omffd.geometry.ReferenceAxis`.
+        """
+        lat = self.geometry.block(lattice).lattice
+        if points is None:
+            axis = ReferenceAxis.from_sections(lat, direction, chord_fraction, degree,
+                                               span_axis, chord_axis)
+        else:
+            axis = ReferenceAxis(points, degree, span_axis, chord_axis)
+        self.geometry.add_reference_axis(lattice, axis)
+
+    # ------------------------------------------------------------------ design variables
+    def nom_add_global_dv(self, name, lattice, kind, n_control=1, value=None, degree=1):
+        """Add a global variable (twist, chord, sweep, dihedral, stretch) as input ``name``."""
+        self.geometry.add_global_variable(
+            lattice, GlobalVariable(name, kind, n_control, value, degree))
+        self._declare()
+
+    def nom_add_custom_dv(self, name, lattice, func, jacobian, value):
+        """Add a user-defined global variable (see :class:`omffd.geometry.CustomVariable`)."""
+        self.geometry.add_global_variable(lattice, CustomVariable(name, func, jacobian, value))
+        self._declare()
+
+    def nom_add_pilot_dv(self, name, lattice, mask=None):
+        """Add pilot displacement components of ``lattice`` as input ``name``; its size."""
+        size = self.geometry.add_pilot_variable(name, lattice, mask)
+        self._declare()
+        return size
+
+    # ------------------------------------------------------------------ constraints
+    def nom_set_constraint_surface(self, vertices, triangles, name="default"):
+        """Set a closed triangulated surface for the constraints (pyGeo's ``setSurface``)."""
+        self._surfaces[name] = check_triangulation(vertices, triangles, f"surface {name!r}")
+
+    def _surface(self, name):
+        if name not in self._surfaces:
+            raise ValueError(f"{self.msginfo}: no constraint surface {name!r}; call "
+                             "nom_set_constraint_surface first")
+        return self._surfaces[name]
+
+    def _add_constraint(self, name, con, scaled):
+        self.geometry.add_constraint(name, con, scaled=scaled)
+        self._declare()
+
+    def nom_add_thickness_constraints_2d(self, name, le, te, n_span, n_chord, scaled=True,
+                                         surface="default", direction=(0, 0, 1)):
+        """Add output ``name`` of ``n_span * n_chord`` thicknesses (span-major)."""
+        v, t = self._surface(surface)
+        self._add_constraint(name, ThicknessGrid(le, te, n_span, n_chord, v, t, direction),
+                             scaled)
+
+    def nom_add_volume_constraint(self, name, le=None, te=None, n_span=10, n_chord=10,
+                                  scaled=True, surface="default", direction=(0, 0, 1)):
+        """Add output ``name``: the volume of the thickness-grid block, or of the surface.
+
+        With ``le`` and ``te`` the volume is that of the block spanned by a thickness grid
+        (pyGeo's ``addVolumeConstraint``); without them, the volume enclosed by the surface.
+        """
+        v, t = self._surface(surface)
+        if le is None and te is None:
+            con = EnclosedVolume(v, t)
+        else:
+            con = EnclosedVolume.from_thickness_grid(
+                ThicknessGrid(le, te, n_span, n_chord, v, t, direction))
+        self._add_constraint(name, con, scaled)
+
+    def nom_add_le_radius_constraints(self, name, le, te, n_span, scaled=True,
+                                      surface="default", direction=(0, 0, 1), offset=0.01):
+        """Add output ``name``: leading-edge radius proxies at ``n_span`` stations."""
+        v, t = self._surface(surface)
+        self._add_constraint(name, EdgeRadius(le, te, n_span, v, t, direction, offset), scaled)
+
+    def nom_add_te_radius_constraints(self, name, le, te, n_span, scaled=True,
+                                      surface="default", direction=(0, 0, 1), offset=0.01):
+        """Add output ``name``: trailing-edge radius proxies at ``n_span`` stations."""
+        v, t = self._surface(surface)
+        self._add_constraint(name, EdgeRadius(te, le, n_span, v, t, direction, offset), scaled)
+
+    def nom_add_area_constraint(self, name, axis=None, scaled=True, surface="default"):
+        """Add output ``name``: wetted area, or area projected along ``axis`` (planform)."""
+        v, t = self._surface(surface)
+        self._add_constraint(name, SurfaceArea(v, t, axis), scaled)
+
+    def nom_get_geometry(self):
+        """Return the :class:`omffd.geometry.Geometry` (to call its methods directly)."""
+        return self.geometry
+
+    def nom_get_points(self, name):
+        """Return the undeformed coordinates (N, 3) of a constraint or point set, for plots."""
+        if name in self.geometry.constraints:
+            return np.array(self.geometry.constraints[name][0].points)
+        return np.array(self.geometry.point_sets[name].points)
