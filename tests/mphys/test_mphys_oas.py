@@ -12,7 +12,7 @@ from omffd.geometry import closed_wing
 from omffd.mphys import MPhysGeometry
 
 mphys = pytest.importorskip("mphys")
-pytest.importorskip("mpi4py")
+pytest.importorskip("mpi4py.MPI")
 oas_mphys = pytest.importorskip("openaerostruct.mphys")
 from mphys import Multipoint  # noqa: E402
 from mphys.scenarios.aerodynamic import ScenarioAerodynamic  # noqa: E402

@@ -1,0 +1,23 @@
+"""The MPhys example runs, converges and writes its figure."""
+
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+pytest.importorskip("mphys")
+pytest.importorskip("mpi4py.MPI")
+pytest.importorskip("openaerostruct.mphys")
+
+
+def test_mdo_oas_wing_example(tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "mdo_oas_wing.py"), "--out",
+                          str(tmp_path), "--quick"], capture_output=True, text=True,
+                         timeout=300, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    assert "SLSQP: success True" in out.stdout
+    assert (tmp_path / "mdo_oas_wing.png").exists()
+    assert "wrote" in out.stdout
