@@ -1,5 +1,6 @@
 """The MPhys example runs, converges and writes its figure."""
 
+import os
 import pathlib
 import subprocess
 import sys
@@ -16,7 +17,8 @@ pytest.importorskip("openaerostruct.mphys")
 def test_mdo_oas_wing_example(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "examples" / "mdo_oas_wing.py"), "--out",
                           str(tmp_path), "--quick"], capture_output=True, text=True,
-                         timeout=300, cwd=ROOT)
+                         timeout=300, cwd=ROOT,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})  # this checkout's omffd
     assert out.returncode == 0, out.stderr
     assert "SLSQP: success True" in out.stdout
     assert (tmp_path / "mdo_oas_wing.png").exists()
