@@ -82,9 +82,9 @@ class Geometry:
             raise TypeError(f"lattice name must be a non-empty str, got {name!r}")
         if name in self.blocks:
             raise ValueError(f"a lattice named {name!r} already exists")
-        if self.point_sets:
-            raise ValueError("add every lattice before the point sets (their points are "
-                             "assigned to lattices when they are added)")
+        if self.point_sets or self.constraints:
+            raise ValueError("add every lattice before the point sets and constraints (their "
+                             "points are assigned to lattices when they are added)")
         if parent is not None and parent not in self.blocks:
             raise ValueError(f"parent {parent!r} is not a lattice of this geometry; known: "
                              f"{list(self.blocks)}")
@@ -146,6 +146,8 @@ class Geometry:
             raise TypeError(f"point set name must be a non-empty str, got {name!r}")
         if not self.blocks:
             raise ValueError("add a lattice before the point sets")
+        if name in self.constraints:
+            raise ValueError(f"a constraint named {name!r} already exists")
         self.point_sets[name] = PointSet(points, list(self.blocks.values()), self.outside, name)
 
     def add_constraint(self, name, constraint, scaled=False):

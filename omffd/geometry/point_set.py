@@ -73,16 +73,17 @@ class PointSet:
         return self.points.shape[0]
 
     def displacement(self, dps):
-        """Point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
+        """Return the point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
         out = np.zeros(self.points.shape)
         for b, idx, emb in self.parts:
             out[idx] = emb.displacement(dps[b])
         return out
 
     def coordinates(self, dps):
-        """Deformed coordinates (N, 3)."""
-        out = self.displacement(dps)
-        out += self.points
+        """Return the deformed coordinates (N, 3)."""
+        out = self.points.copy()  # the points outside every lattice stay
+        for b, idx, emb in self.parts:
+            out[idx] = emb.deform(dps[b])
         return out
 
     def transpose(self, cot):

@@ -187,5 +187,9 @@ def test_geometry_errors_name_what_is_wrong():
         g2.add_lattice("a", wing_lattice())
         g2.add_global_variable("a", GlobalVariable("t", "twist"))
     geo.add_points("p", [[0.5, 1.0, 0.0]])
-    with pytest.raises(ValueError, match="before the point sets"):
+    with pytest.raises(ValueError, match="before the point sets and constraints"):
         geo.add_lattice("late", wing_lattice())
+    with pytest.raises(ValueError, match="point set 'q' must have shape"):
+        geo.add_points("q", [[0.5, 1.0]])
+    with pytest.raises(ValueError, match="no point set named 'nope'"):
+        geo.coordinates("nope")
