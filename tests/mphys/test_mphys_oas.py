@@ -119,7 +119,7 @@ def test_totals_of_cd_and_cl_match_finite_differences():
         data = prob.check_totals(of=["cruise.CD", "cruise.CL", "geometry.thickness"],
                                  wrt=["geometry.twist", "geometry.shape"], method="fd",
                                  form="central", step=1e-6, out_stream=None)
-    assert_check_totals(data, atol=1e-6, rtol=1e-5)
+    assert_check_totals(data, atol=1e-6, rtol=1e-6)
 
 
 def trimmed_cd(prob, cl=0.4):
