@@ -123,6 +123,9 @@ class GeometryComp(om.ExplicitComponent):
     # ------------------------------------------------------------------ evaluation
     def _sync(self, inputs):
         """Embed changed input point sets and set the variables, if anything changed."""
+        if self.under_complex_step:
+            raise TypeError(f"{self.msginfo}: complex step is not supported (the geometry "
+                            "evaluates in real arithmetic); use method='fd'")
         geo = self.geometry
         for name, (inp, _) in self._coords.items():
             if inp is None:

@@ -103,3 +103,13 @@ def test_missing_coordinates_are_an_error():
     comp = GeometryComp(geometry=build_geometry()[0])
     with pytest.raises(ValueError, match="need an input or points"):
         comp.add_coordinates("x")
+
+
+def test_complex_step_is_refused_not_silently_wrong():
+    geo, _ = build_geometry()
+    prob = om.Problem()
+    prob.model.add_subsystem("geo", GeometryComp(geometry=geo))
+    prob.setup(force_alloc_complex=True)
+    prob.run_model()
+    with pytest.raises(TypeError, match="complex step is not supported"):
+        prob.check_partials(method="cs", out_stream=None)
