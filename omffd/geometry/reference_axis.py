@@ -89,7 +89,7 @@ class ReferenceAxis:
 
     @classmethod
     def from_sections(cls, lattice, direction="j", chord_fraction=None, degree=1,
-                      span_axis="y", chord_axis="x"):
+                      span_axis="y", chord_axis="x", reverse=False):
         """Axis through the centroids of the control-point sections of a lattice.
 
         Parameters
@@ -105,6 +105,10 @@ class ReferenceAxis:
             wing) instead of at the centroid.
         degree, span_axis, chord_axis
             As in :class:`ReferenceAxis`.
+        reverse : bool
+            Start the axis at the last section instead of the first (the axis starts at the
+            root: span stretch keeps its first point in place, and control values run from
+            it), e.g. for a left half wing whose lattice index runs from the tip.
 
         Returns
         -------
@@ -126,6 +130,8 @@ class ReferenceAxis:
             c = axis_index(chord_axis, "chord_axis")
             lo, hi = cp[:, :, c].min(axis=1), cp[:, :, c].max(axis=1)
             pts[:, c] = lo + f * (hi - lo)
+        if reverse:
+            pts = pts[::-1]
         return cls(pts, degree=degree, span_axis=span_axis, chord_axis=chord_axis)
 
     def evaluate(self, s, deriv=False):

@@ -92,7 +92,7 @@ class MPhysGeometry(GeometryComp):
                                   global_mode=global_mode, **options)
 
     def nom_add_ref_axis(self, lattice, points=None, direction="j", chord_fraction=0.25,
-                         degree=1, span_axis="y", chord_axis="x"):
+                         degree=1, span_axis="y", chord_axis="x", reverse=False):
         """Attach a lattice to a reference axis through ``points``, or through its sections.
 
         Parameters
@@ -101,13 +101,13 @@ class MPhysGeometry(GeometryComp):
         points : (K, 3) array_like, optional
             Axis points; by default the lattice sections along ``direction`` at
             ``chord_fraction`` of their chord (the quarter-chord line).
-        direction, chord_fraction, degree, span_axis, chord_axis
-            See :class:`omffd.geometry.ReferenceAxis`.
+        direction, chord_fraction, degree, span_axis, chord_axis, reverse
+            See :class:`omffd.geometry.ReferenceAxis` and its ``from_sections``.
         """
         lat = self.geometry.block(lattice).lattice
         if points is None:
             axis = ReferenceAxis.from_sections(lat, direction, chord_fraction, degree,
-                                               span_axis, chord_axis)
+                                               span_axis, chord_axis, reverse)
         else:
             axis = ReferenceAxis(points, degree, span_axis, chord_axis)
         self.geometry.add_reference_axis(lattice, axis)

@@ -41,6 +41,8 @@ def test_axis_from_sections_quarter_chord_and_centroid():
     np.testing.assert_allclose(quarter.points[:, 1], lat.control_points[0, :, 0, 1])
     centroid = ReferenceAxis.from_sections(lat, 1)
     np.testing.assert_allclose(centroid.points[:, 0], 0.5)
+    backwards = ReferenceAxis.from_sections(lat, "j", reverse=True)
+    np.testing.assert_allclose(backwards.root, centroid.points[-1])
 
 
 def test_axis_errors_name_the_argument():
