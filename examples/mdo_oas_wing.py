@@ -86,7 +86,7 @@ class WingModel(Multipoint):
         lat = omffd.Lattice.box([-0.1, -SPAN / 2 - 0.05, -0.1], [1.1, 0.05, 0.1], (4, 5, 3))
         pilots = np.array([[0.3, y, z] for y in (-4.0, -2.5, -1.0) for z in (0.06, -0.06)])
         geo.nom_add_lattice("wing", lat, pilots=pilots, regularization=1e-10)
-        geo.nom_add_ref_axis("wing")  # quarter-chord line through the lattice sections
+        geo.nom_add_ref_axis("wing", reverse=True)  # quarter-chord line, from the root
         geo.nom_add_global_dv("twist", "wing", "twist", n_control=3)
         upper = np.array([[False, False, z > 0] for z in (0.06, -0.06) * 3])
         geo.nom_add_pilot_dv("shape", "wing", mask=upper)
@@ -156,7 +156,7 @@ def main():
     print(f"{'':24s}{'trimmed baseline':>18s}{'optimum':>12s}")
     for key in ("CD", "CDi", "CDv", "CL"):
         print(f"{key:24s}{float(base[key][0]):18.6f}{float(opt[key][0]):12.6f}")
-    print(f"{'twist (deg, tip..root)':24s}{np.array2string(base['twist'], precision=2):>18s}"
+    print(f"{'twist (deg, root..tip)':24s}{np.array2string(base['twist'], precision=2):>18s}"
           f"  {np.array2string(opt['twist'], precision=2)}")
     print(f"{'min thickness / base':24s}{base['thickness'].min():18.4f}"
           f"{opt['thickness'].min():12.4f}")
