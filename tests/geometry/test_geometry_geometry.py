@@ -108,8 +108,9 @@ def test_child_variables_move_only_the_child_points():
     assert np.abs(dx[~child]).max() == 0.0
 
 
-def test_jvp_and_vjp_are_the_derivative_and_its_transpose():
-    geo = make_geometry()
+@pytest.mark.parametrize("global_mode", ["lattice", "pilots"])
+def test_jvp_and_vjp_are_the_derivative_and_its_transpose(global_mode):
+    geo = make_geometry(global_mode)
     geo.add_points("pts", sample_points())
     geo.update(VALUES)
     rng = np.random.default_rng(1)
@@ -193,3 +194,41 @@ def test_geometry_errors_name_what_is_wrong():
         geo.add_points("q", [[0.5, 1.0]])
     with pytest.raises(ValueError, match="no point set named 'nope'"):
         geo.coordinates("nope")
+
+
+def test_uniform_twist_and_chord_are_an_exact_similarity_of_every_embedded_point():
+    geo = Geometry()
+    lat = wing_lattice()
+    geo.add_lattice("wing", lat)
+    geo.add_reference_axis("wing", ReferenceAxis([[0.25, 0.0, 0.0], [0.25, 4.0, 0.0]]))
+    geo.add_global_variable("wing", GlobalVariable("twist", "twist", 3))
+    geo.add_global_variable("wing", GlobalVariable("chord", "chord", 2))
+    pts = sample_points()[:400]
+    geo.add_points("pts", pts)
+    geo.update({"twist": [7.0] * 3, "chord": [1.3, 1.3]})
+    t = np.deg2rad(7.0)
+    rot = np.array([[np.cos(t), 0, np.sin(t)], [0, 1, 0], [-np.sin(t), 0, np.cos(t)]])
+    r = (pts - [0.25, 0, 0]) * [1.3, 1.0, 1.3]
+    want = r @ rot.T + [0.25, 0, 0]
+    np.testing.assert_allclose(geo.coordinates("pts"), want, atol=1e-12)
+
+
+@pytest.mark.parametrize("global_mode", ["lattice", "pilots"])
+def test_results_do_not_depend_on_the_length_unit(global_mode):
+    out = []
+    for unit in (1.0, 1000.0):  # metres and millimetres
+        geo = Geometry()
+        lat = omffd.Lattice.box(np.array([-0.2, 0.0, -0.3]) * unit,
+                                np.array([1.2, 4.0, 0.3]) * unit, (5, 5, 3))
+        geo.add_lattice("wing", lat, pilots=wing_pilots() * unit, global_mode=global_mode,
+                        freeze=["j-"], regularization=1e-10)
+        geo.add_reference_axis("wing", ReferenceAxis(np.array([[0.25, 0, 0], [0.25, 4, 0]])
+                                                     * unit))
+        geo.add_global_variable("wing", GlobalVariable("twist", "twist", 3))
+        geo.add_global_variable("wing", GlobalVariable("dihedral", "dihedral", 2))
+        geo.add_pilot_variable("shape", "wing", mask=np.tile([False, False, True], (12, 1)))
+        geo.add_points("pts", sample_points()[:300] * unit)
+        geo.update({"twist": [0.0, 2.0, 5.0], "dihedral": np.array([0.0, 0.3]) * unit,
+                    "shape": np.linspace(-0.02, 0.02, 12) * unit})
+        out.append(geo.coordinates("pts") / unit)
+    np.testing.assert_allclose(out[1], out[0], atol=1e-11)
