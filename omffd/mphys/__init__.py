@@ -1,7 +1,9 @@
 """omffd.mphys: the geometry as MPhys models expect it (pyGeo ``OM_DVGEOCOMP`` conventions).
 
 - :class:`MPhysGeometry` -- ``x_<discipline>_in`` -> ``x_<discipline>0``, design variables
-  and constraints added through ``nom_*`` methods.
+  and constraints added through ``nom_*`` methods;
+- :class:`GeometryBuilder` -- the MPhys builder of it, for scenarios with a
+  ``geometry_builder`` (MPhys 2 names ``x_<d>0_geometry_input/output``).
 
 ``pip install omffd[mphys]`` installs MPhys (and mpi4py, which MPhys's converters need) for
 models built with :class:`mphys.Multipoint`; the component itself needs only OpenMDAO.
@@ -9,7 +11,8 @@ models built with :class:`mphys.Multipoint`; the component itself needs only Ope
 
 import importlib
 
-_LAZY = {"MPhysGeometry": "omffd.mphys.mphys_geometry"}
+_LAZY = {"GeometryBuilder": "omffd.mphys.geometry_builder",
+         "MPhysGeometry": "omffd.mphys.mphys_geometry"}
 
 __all__ = sorted(_LAZY)
 

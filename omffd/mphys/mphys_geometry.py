@@ -57,6 +57,17 @@ class MPhysGeometry(GeometryComp):
         """Declare the options (``units`` defaults to metres, as MPhys)."""
         super().initialize()
         self.options["units"] = "m"
+        self.options.declare("configure", default=None, allow_none=True, recordable=False,
+                             desc="Callable(component) run at the end of setup, calling the "
+                                  "nom_* methods (instead of a parent group's configure)")
+        self.options.declare("naming", default="pygeo", values=("pygeo", "mphys"),
+                             desc="Discipline coordinates x_<d>_in -> x_<d>0 (pyGeo's "
+                                  "OM_DVGEOCOMP) or x_<d>0_geometry_input -> "
+                                  "x_<d>0_geometry_output (MPhys 2 geometry builders)")
+        self.options.declare("tagged", default=False, types=bool,
+                             desc="Tag the variables for MPhys promotion (coordinates "
+                                  "'mphys_coordinates', design variables 'mphys_input', "
+                                  "constraints 'mphys_result')")
         self._surfaces = {}
 
     def setup(self):
@@ -67,10 +78,21 @@ class MPhysGeometry(GeometryComp):
         self._coords = {}
         self._surfaces = {}
         super().setup()
+        if self.options["configure"] is not None:
+            self.options["configure"](self)
+
+    def _tags(self, kind):
+        if not self.options["tagged"]:
+            return None
+        return [{"variable": "mphys_input", "coordinates": "mphys_coordinates",
+                 "constraint": "mphys_result"}[kind]]
 
     # ------------------------------------------------------------------ coordinates
     def nom_add_discipline_coords(self, discipline, points=None):
         """Add input ``x_<discipline>_in`` and output ``x_<discipline>0``.
+
+        With ``naming="mphys"``: ``x_<discipline>0_geometry_input`` and
+        ``x_<discipline>0_geometry_output`` (the names of MPhys 2's geometry builders).
 
         Parameters
         ----------
@@ -82,7 +104,11 @@ class MPhysGeometry(GeometryComp):
         """
         if not isinstance(discipline, str) or not discipline:
             raise TypeError(f"{self.msginfo}: discipline must be a non-empty str")
-        self.add_coordinates(f"x_{discipline}0", f"x_{discipline}_in", points)
+        if self.options["naming"] == "mphys":
+            self.add_coordinates(f"x_{discipline}0_geometry_output",
+                                 f"x_{discipline}0_geometry_input", points)
+        else:
+            self.add_coordinates(f"x_{discipline}0", f"x_{discipline}_in", points)
 
     # ------------------------------------------------------------------ lattices
     def nom_add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",

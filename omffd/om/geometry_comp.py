@@ -86,38 +86,45 @@ class GeometryComp(om.ExplicitComponent):
         self._lin = None
         self._declare()
 
+    def _tags(self, kind):
+        """Tags of the variables of a kind ("variable", "coordinates", "constraint")."""
+        return None
+
     def _declare(self):
         """Declare every input/output not yet declared in this setup."""
         geo, units = self.geometry, self.options["units"]
+        tv, tc, tk = (self._tags(k) for k in ("variable", "coordinates", "constraint"))
         new = [k for k in geo.variables if ("in", k) not in self._declared]
         for name in new:
-            self.add_input(name, val=geo.values()[name], desc="geometric design variable")
+            self.add_input(name, val=geo.values()[name], desc="geometric design variable",
+                           tags=tv)
             self._declared.add(("in", name))
         for name, ps in geo.point_sets.items():
             if name not in self._coords and ("out", name) not in self._declared:
-                self.add_output(name, val=ps.points.ravel(), units=units,
+                self.add_output(name, val=ps.points.ravel(), units=units, tags=tc,
                                 desc=f"deformed coordinates of point set {name!r}")
                 self._declared.add(("out", name))
         for name, (inp, pts) in self._coords.items():
             if ("out", name) in self._declared:
                 continue
             if pts is None:
-                self.add_input(inp, shape_by_conn=True, units=units,
+                self.add_input(inp, shape_by_conn=True, units=units, tags=tc,
                                desc=f"undeformed coordinates of {name!r}")
-                self.add_output(name, copy_shape=inp, units=units,
+                self.add_output(name, copy_shape=inp, units=units, tags=tc,
                                 desc=f"deformed coordinates of {name!r}")
             else:
                 if inp is not None:
-                    self.add_input(inp, val=pts.ravel(), units=units,
+                    self.add_input(inp, val=pts.ravel(), units=units, tags=tc,
                                    desc=f"undeformed coordinates of {name!r}")
                 else:
                     self.geometry.add_points(name, pts)
-                self.add_output(name, val=pts.ravel(), units=units,
+                self.add_output(name, val=pts.ravel(), units=units, tags=tc,
                                 desc=f"deformed coordinates of {name!r}")
             self._declared.add(("out", name))
         for name, (con, _, _) in geo.constraints.items():
             if ("out", name) not in self._declared:
-                self.add_output(name, val=np.ones(con.size), desc=f"constraint {name!r}")
+                self.add_output(name, val=np.ones(con.size), desc=f"constraint {name!r}",
+                                tags=tk)
                 self._declared.add(("out", name))
 
     # ------------------------------------------------------------------ evaluation

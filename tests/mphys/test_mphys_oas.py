@@ -159,3 +159,71 @@ def test_slsqp_drag_minimization_with_twist_and_a_thickness_grid():
     assert float(prob.get_val("cruise.CL")[0]) == pytest.approx(0.4, abs=1e-5)
     assert thickness.min() == pytest.approx(0.9, abs=1e-5)  # the thickness grid is active
     assert float(prob.get_val("cruise.CD")[0]) < cd_trim - 2e-4
+
+
+class _Mesh(om.IndepVarComp):
+    def setup(self):
+        self.add_output("x_aero0_mesh", surface()["mesh"].ravel(), units="m",
+                        tags=["mphys_coordinates"])
+
+
+class _Heights(om.ExplicitComponent):
+    """A stand-in solver: the z of every node (x_aero), checking it also gets x_aero0."""
+
+    def setup(self):
+        n = surface()["mesh"].size
+        self.add_input("x_aero", shape=n, units="m", tags=["mphys_coordinates"])
+        self.add_input("x_aero0", shape=n, units="m", tags=["mphys_coordinates"])
+        self.add_output("z", shape=n // 3, units="m", tags=["mphys_result"])
+        rows = np.arange(n // 3)
+        self.declare_partials("z", "x_aero", rows=rows, cols=3 * rows + 2, val=1.0)
+
+    def compute(self, inputs, outputs):
+        outputs["z"] = inputs["x_aero"][2::3]
+
+
+class _StandInBuilder(mphys.core.Builder):
+    def get_mesh_coordinate_subsystem(self, scenario_name=None):
+        return _Mesh()
+
+    def get_coupling_group_subsystem(self, scenario_name=None):
+        return _Heights()
+
+
+def test_geometry_builder_in_a_parallel_multipoint_scenario():
+    from mphys import MultipointParallel
+
+    from omffd.mphys import GeometryBuilder
+
+    def configure(geo):
+        lat = omffd.Lattice.box([-0.1, -SPAN / 2 - 0.05, -0.1], [1.1, 0.05, 0.1], (4, 5, 3))
+        geo.nom_add_lattice("wing", lat)
+        geo.nom_add_ref_axis("wing", reverse=True)
+        geo.nom_add_global_dv("twist", "wing", "twist", n_control=2)
+
+    class Parallel(MultipointParallel):
+        def setup(self):
+            for name in ("cruise", "climb"):
+                self.mphys_add_scenario(name, ScenarioAerodynamic(
+                    aero_builder=_StandInBuilder(), geometry_builder=GeometryBuilder(configure),
+                    in_MultipointParallel=True))
+
+    prob = om.Problem()
+    dvs = prob.model.add_subsystem("dvs", om.IndepVarComp())
+    dvs.add_output("twist", [3.0, 3.0])
+    prob.model.add_subsystem("mp", Parallel())
+    for name in ("cruise", "climb"):
+        prob.model.connect("dvs.twist", f"mp.{name}.twist")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        prob.setup()
+        prob.run_model()
+        data = prob.check_totals(of=["mp.cruise.z"], wrt=["dvs.twist"], method="fd",
+                                 form="central", out_stream=None)
+    assert_check_totals(data, atol=1e-6, rtol=1e-6)
+    x = surface()["mesh"]
+    for name in ("cruise", "climb"):
+        z = prob.get_val(f"mp.{name}.z").reshape(2, 4)
+        # uniform 3 degree twist about the lattice's quarter chord, x = -0.1 + 0.25 * 1.2
+        np.testing.assert_allclose(z, -(x[:, :, 0] - 0.2) * np.sin(np.deg2rad(3.0)),
+                                   atol=1e-12)
