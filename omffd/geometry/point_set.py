@@ -52,8 +52,16 @@ class PointSet:
         owner = np.full(pts.shape[0], -1)
         depth = np.full(pts.shape[0], -1)
         for b, block in enumerate(blocks):
-            inside = block.lattice.locate(pts, outside="fixed")[2]
-            take = inside & (block.depth > depth)
+            # the lattice lies in the convex hull of its control points: only points in
+            # their bounding box need locating
+            lo, hi = block.lattice.bounds
+            pad = 1e-9 * block.lattice.size
+            cand = np.flatnonzero(np.all((pts >= lo - pad) & (pts <= hi + pad), axis=1)
+                                  & (block.depth > depth))
+            if cand.size == 0:
+                continue
+            inside = block.lattice.locate(pts[cand], outside="fixed")[2]
+            take = cand[inside]
             owner[take] = b
             depth[take] = block.depth
         if outside == "error" and np.any(owner < 0):

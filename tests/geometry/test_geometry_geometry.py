@@ -232,3 +232,15 @@ def test_results_do_not_depend_on_the_length_unit(global_mode):
                     "shape": np.linspace(-0.02, 0.02, 12) * unit})
         out.append(geo.coordinates("pts") / unit)
     np.testing.assert_allclose(out[1], out[0], atol=1e-11)
+
+
+def test_curvilinear_lattices_own_exactly_the_points_they_embed(wavy_net):
+    geo = Geometry()
+    net = wavy_net((5, 4, 4), [0.0, 0.0, 0.0], [2.0, 1.0, 1.5])
+    lat = omffd.Lattice(net)
+    geo.add_lattice("wavy", lat)
+    pts = np.random.default_rng(5).uniform([-0.3, -0.3, -0.3], [2.3, 1.3, 1.8], (2000, 3))
+    geo.add_points("pts", pts)
+    inside = lat.embed(pts).inside
+    np.testing.assert_array_equal(geo.point_sets["pts"].owner == 0, inside)
+    assert 0 < inside.sum() < pts.shape[0]
