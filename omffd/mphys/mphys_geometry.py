@@ -29,6 +29,7 @@ class MPhysGeometry(GeometryComp):
     - :meth:`nom_add_global_dv`, :meth:`nom_add_custom_dv`, :meth:`nom_add_pilot_dv` --
       design variables, each an input of its size (``add_design_var`` it);
     - :meth:`nom_set_constraint_surface`, :meth:`nom_add_thickness_constraints_2d`,
+      :meth:`nom_add_thickness_constraints_1d`,
       :meth:`nom_add_volume_constraint`, :meth:`nom_add_le_radius_constraints`,
       :meth:`nom_add_te_radius_constraints`, :meth:`nom_add_area_constraint` -- constraint
       outputs (``add_constraint`` them), scaled by their baseline by default.
@@ -177,6 +178,12 @@ class MPhysGeometry(GeometryComp):
         v, t = self._surface(surface)
         self._add_constraint(name, ThicknessGrid(le, te, n_span, n_chord, v, t, direction),
                              scaled)
+
+    def nom_add_thickness_constraints_1d(self, name, points, n, scaled=True, surface="default",
+                                         direction=(0, 0, 1)):
+        """Add output ``name`` of ``n`` thicknesses along a polyline (pyGeo's 1-D version)."""
+        v, t = self._surface(surface)
+        self._add_constraint(name, ThicknessGrid(points, points, n, 1, v, t, direction), scaled)
 
     def nom_add_volume_constraint(self, name, le=None, te=None, n_span=10, n_chord=10,
                                   scaled=True, surface="default", direction=(0, 0, 1)):

@@ -42,6 +42,8 @@ class Model(om.Group):
         assert geo.nom_add_pilot_dv("bump", "wing") == 6
         geo.nom_set_constraint_surface(*closed_wing([0.0, 4.0], n_chord=21))
         geo.nom_add_thickness_constraints_2d("thickness", LE, TE, 3, 4)
+        geo.nom_add_thickness_constraints_1d("spar", [[0.3, 0.3, 0.0], [0.3, 3.7, 0.0]], 5,
+                                             scaled=False)
         geo.nom_add_volume_constraint("grid_volume", LE, TE, 3, 4)
         geo.nom_add_volume_constraint("volume")
         geo.nom_add_le_radius_constraints("le_radius", LE, TE, 2)
@@ -72,6 +74,7 @@ def test_names_follow_the_mphys_convention_and_scaled_constraints_start_at_one()
     for name in ("thickness", "grid_volume", "volume", "le_radius", "te_radius", "planform"):
         np.testing.assert_allclose(prob.get_val(f"geometry.{name}"), 1.0, rtol=1e-13)
     assert prob.get_val("geometry.wetted")[0] > 8.0  # two sides of a 4 x 1 wing
+    np.testing.assert_allclose(prob.get_val("geometry.spar"), 0.12, atol=2e-3)  # 30 % chord
     assert geo.nom_get_points("thickness").shape == (24, 3)
     assert set(geo.nom_get_geometry().variables) == {"twist", "span", "lift", "bump"}
 
