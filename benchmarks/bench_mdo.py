@@ -12,6 +12,9 @@ that contains it (a few outside stay fixed). Measures
 - ``reverse``: :meth:`Geometry.vjp`, the gradient of a scalar ``sum_i w . x_i`` with
   respect to all 50 variables (the geometry's share of one reverse-mode total), checked
   against the forward products;
+- wall-clock times (best and spread of the repeats) and the CPU time (``process_time``,
+  both threads of the embedding products summed) -- on a shared machine the wall clock
+  includes time taken by other processes;
 - the same two through OpenMDAO: ``run_model`` and ``compute_totals`` of that scalar with
   ``GeometryComp`` (matrix-free) and a matrix-free scalar component.
 
@@ -97,17 +100,19 @@ class WeightedSum(om.ExplicitComponent):
 
 
 def timed(f, repeat):
-    times = []
+    times, cpu = [], []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         out = f()
         times.append(time.perf_counter() - t)
-    return out, times
+        cpu.append(time.process_time() - c)
+    return out, (times, cpu)
 
 
 def stats(times):
-    return {"best_s": round(min(times), 4), "spread_s": round(max(times) - min(times), 4),
-            "all_s": [round(t, 4) for t in times]}
+    wall, cpu = times
+    return {"best_s": round(min(wall), 4), "spread_s": round(max(wall) - min(wall), 4),
+            "all_s": [round(t, 4) for t in wall], "cpu_best_s": round(min(cpu), 4)}
 
 
 def main():
