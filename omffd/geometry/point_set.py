@@ -100,22 +100,40 @@ class PointSet:
         return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self.parts}
 
     def deformation_gradient(self, dps):
-        """``dx / dx_0`` per point, (N, 3, 3): identity plus the lattice displacement gradient.
+        """Return ``dx / dx_0`` per point, (N, 3, 3): identity plus the displacement gradient.
 
         Moving an undeformed point moves its parametric coordinates, so its deformed position
         changes by ``(I + sum_k dP_k (x) grad b_k(x_0)) dx_0`` (the gradients of Eq. (25)).
+        Without damping this is ``(dx'/dU) (dx/dU)^-1``, the Jacobians of the deformed and
+        the original lattice maps (sum-factorized); with damping the blending gradients are
+        summed directly.
         """
         out = np.broadcast_to(np.eye(3), (self.n_points, 3, 3)).copy()
         for b, idx, emb in self.parts:
             space = emb.space
             dp = np.asarray(dps[b], dtype=float)
+            moved = None
+            if space.damping is None:
+                try:
+                    moved = type(space)(space.control_points + dp.reshape(
+                        space.control_points.shape), degree=space.degree, basis=space.basis,
+                        knots=None if space.basis == "bernstein" else [
+                            bb.knots for bb in space.bases])
+                except ValueError:  # an inverted deformed net: sum the gradients instead
+                    moved = None
             for a in range(0, idx.size, _GRAD_CHUNK):
                 sl = slice(a, a + _GRAD_CHUNK)
-                cols, _, grads = space.shape_functions(emb.params[sl], grad=True)
-                ok = emb.inside[sl]
-                # grad u [n, i, j] = sum_m dP[cols[n, m], i] db_m/dx_j
-                gu = np.einsum("nmi,nmj->nij", dp[cols], grads)
-                gu[~ok] = 0.0
+                par = emb.params[sl]
+                if moved is not None:
+                    jd = moved.map_and_jacobian(par)[1]
+                    j0 = space.jacobian(par)
+                    gu = np.linalg.solve(j0.transpose(0, 2, 1), jd.transpose(0, 2, 1))
+                    gu = gu.transpose(0, 2, 1) - np.eye(3)
+                else:
+                    cols, _, grads = space.shape_functions(par, grad=True)
+                    # grad u [n, i, j] = sum_m dP[cols[n, m], i] db_m/dx_j
+                    gu = np.einsum("nmi,nmj->nij", dp[cols], grads)
+                gu[~emb.inside[sl]] = 0.0
                 out[idx[sl]] += gu
         return out
 

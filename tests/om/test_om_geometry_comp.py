@@ -113,3 +113,34 @@ def test_complex_step_is_refused_not_silently_wrong():
     prob.run_model()
     with pytest.raises(TypeError, match="complex step is not supported"):
         prob.check_partials(method="cs", out_stream=None)
+
+
+def test_two_geometry_stages_chain_their_derivatives():
+    """A planform stage (sweep) feeds a section stage (pilots): totals through both."""
+    pts = np.random.default_rng(7).uniform([0.05, 0.2, -0.04], [0.95, 3.8, 0.04], (40, 3))
+    first = Geometry()
+    lat = omffd.Lattice.box([-0.1, -0.1, -0.2], [1.1, 4.1, 0.2], (4, 4, 3))
+    first.add_lattice("planform", lat)
+    first.add_reference_axis("planform", ReferenceAxis.from_sections(lat, "j", 0.25))
+    first.add_global_variable("planform", GlobalVariable("sweep", "sweep", 2))
+    second = Geometry()
+    lat2 = omffd.Lattice.box([-0.2, -0.2, -0.3], [2.0, 4.2, 0.3], (5, 5, 3))
+    second.add_lattice("sections", lat2, pilots=[[0.5, 1.0, 0.0], [1.2, 3.0, 0.0]],
+                       regularization=1e-10)
+    second.add_pilot_variable("bump", "sections", mask=np.array([[False, False, True]] * 2))
+    prob = om.Problem()
+    ivc = prob.model.add_subsystem("mesh", om.IndepVarComp())
+    ivc.add_output("x", pts.ravel())
+    one = prob.model.add_subsystem("one", GeometryComp(geometry=first))
+    two = prob.model.add_subsystem("two", GeometryComp(geometry=second))
+    one.add_coordinates("x_planform", "x_in")
+    two.add_coordinates("x_final", "x_in")
+    prob.model.connect("mesh.x", "one.x_in")
+    prob.model.connect("one.x_planform", "two.x_in")
+    prob.setup()
+    prob.set_val("one.sweep", [0.0, 0.5])
+    prob.set_val("two.bump", [0.02, -0.01])
+    prob.run_model()
+    totals = prob.check_totals(of=["two.x_final"], wrt=["one.sweep", "two.bump", "mesh.x"],
+                               method="fd", form="central", step=1e-6, out_stream=None)
+    assert_check_totals(totals, atol=1e-6, rtol=1e-6)
