@@ -249,11 +249,11 @@ def test_curvilinear_lattices_own_exactly_the_points_they_embed(wavy_net):
 def test_deformation_gradient_of_a_damped_lattice_matches_finite_differences():
     geo = Geometry()
     lat = omffd.Lattice.box([-0.2, 0.0, -0.3], [1.2, 4.0, 0.3], (5, 5, 3), damping=0.2)
-    geo.add_lattice("wing", lat, pilots=wing_pilots()[3:], regularization=1e-10)
+    geo.add_lattice("wing", lat, pilots=wing_pilots()[3:9], regularization=1e-10)
     geo.add_pilot_variable("shape", "wing")
     pts = sample_points(60, seed=8)[:60]
     geo.add_points("pts", pts)
-    geo.update({"shape": 0.02 * np.sin(np.arange(27.0))})
+    geo.update({"shape": 0.02 * np.sin(np.arange(18.0))})
     grad = geo.deformation_gradient("pts")
     h = 1e-6
     for c in range(3):
