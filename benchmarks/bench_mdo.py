@@ -15,6 +15,8 @@ that contains it (a few outside stay fixed). Measures
 - wall-clock times (best and spread of the repeats) and the CPU time (``process_time``,
   both threads of the embedding products summed) -- on a shared machine the wall clock
   includes time taken by other processes;
+- ``deformation_gradient``: ``dx/dx_0`` of every point, what partials with respect to
+  upstream coordinates cost (once);
 - the same two through OpenMDAO: ``run_model`` and ``compute_totals`` of that scalar with
   ``GeometryComp`` (matrix-free) and a matrix-free scalar component.
 
@@ -134,6 +136,7 @@ def main():
     x, up_times = timed(update, args.repeat)
     cot = np.broadcast_to(w, x.shape)
     grads, rev_times = timed(lambda: geo.vjp("mesh", cot), args.repeat)
+    _, grad_times = timed(lambda: geo.deformation_gradient("mesh"), 1)
     dv = {k: rng.standard_normal(n) for k, n in geo.variables.items()}
     fwd = float((geo.jvp("mesh", dv) @ w).sum())
     rev = sum(float(grads[k] @ dv[k]) for k in dv)
@@ -166,6 +169,7 @@ def main():
         "setup_s": round(setup_s, 3),
         "update": stats(up_times), "reverse_50_vars": stats(rev_times),
         "reverse_vs_forward_rel_diff": abs(rev - fwd) / abs(fwd),
+        "deformation_gradient_once": stats(grad_times),
         "openmdao": {"setup_s": round(om_setup_s, 3), "run_model": stats(om_run),
                      "compute_totals": stats(om_tot),
                      "n_totals": int(sum(np.size(v) for v in totals.values()))},
