@@ -27,6 +27,11 @@ class Geometry:
     outside : {"fixed", "error"}
         Points of a point set that lie in no lattice stay fixed, or raise.
 
+    Attributes
+    ----------
+    revision : int
+        Incremented whenever the variables are updated or a point set is (re)embedded.
+
     Examples
     --------
     >>> import omffd
@@ -53,6 +58,7 @@ class Geometry:
         self._values = {}
         self._dps = None
         self._jacs = None
+        self.revision = 0  # counts changes of the variables and point sets
 
     # ------------------------------------------------------------------ building
     def add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",
@@ -149,6 +155,7 @@ class Geometry:
         if name in self.constraints:
             raise ValueError(f"a constraint named {name!r} already exists")
         self.point_sets[name] = PointSet(points, list(self.blocks.values()), self.outside, name)
+        self.revision += 1
 
     def add_constraint(self, name, constraint, scaled=False):
         """Add a constraint function (``ThicknessGrid``, ``EdgeRadius``, ...) on its own points.
@@ -217,6 +224,7 @@ class Geometry:
             dps.append(dp)
             jacs.append(jac)
         self._dps, self._jacs = dps, jacs
+        self.revision += 1
 
     def _ready(self):
         if self._dps is None:

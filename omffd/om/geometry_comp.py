@@ -82,8 +82,8 @@ class GeometryComp(om.ExplicitComponent):
         if self.geometry is None:
             self.geometry = Geometry(outside=self.options["outside"])
         self._declared = set()
-        self._state = None
         self._lin = None
+        self._updated_at = -1
         self._declare()
 
     def _tags(self, kind):
@@ -144,13 +144,13 @@ class GeometryComp(om.ExplicitComponent):
                     geo.add_points(name, x)
                 except ValueError as err:
                     raise ValueError(f"{self.msginfo}: {err}") from err
-                self._state = None
+        # compare with the geometry's own state, which another user may have changed
         values = {k: np.array(inputs[k]).ravel() for k in geo.variables}
-        key = np.concatenate([values[k] for k in sorted(values)]) if values else np.zeros(0)
-        if self._state is None or not np.array_equal(self._state, key):
+        current = geo.values()
+        if self._updated_at != geo.revision or any(
+                not np.array_equal(values[k], current[k]) for k in values):
             geo.update(values)
-            self._state = key
-            self._lin = None
+            self._updated_at = geo.revision
 
     def compute(self, inputs, outputs):
         """Deform every point set and evaluate every constraint."""
@@ -163,8 +163,9 @@ class GeometryComp(om.ExplicitComponent):
             outputs[name] = val
 
     def _linearization(self):
-        if self._lin is None:
-            self._lin = {"con": {}, "grad": {}}
+        # constraint Jacobians and deformation gradients, valid at one state of the geometry
+        if self._lin is None or self._lin["revision"] != self.geometry.revision:
+            self._lin = {"con": {}, "grad": {}, "revision": self.geometry.revision}
         return self._lin
 
     def _constraint_jac(self, name):

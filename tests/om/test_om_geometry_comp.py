@@ -144,3 +144,21 @@ def test_two_geometry_stages_chain_their_derivatives():
     totals = prob.check_totals(of=["two.x_final"], wrt=["one.sweep", "two.bump", "mesh.x"],
                                method="fd", form="central", step=1e-6, out_stream=None)
     assert_check_totals(totals, atol=1e-6, rtol=1e-6)
+
+
+def test_two_components_may_share_one_geometry():
+    geo, _ = build_geometry()
+    prob = om.Problem()
+    prob.model.add_subsystem("a", GeometryComp(geometry=geo))
+    prob.model.add_subsystem("b", GeometryComp(geometry=geo))
+    prob.setup()
+    prob.set_val("a.twist", [2.0, 0.0])
+    prob.set_val("b.twist", [0.0, -3.0])
+    prob.run_model()
+    for name, twist in (("a", [2.0, 0.0]), ("b", [0.0, -3.0])):
+        ref, _ = build_geometry()
+        ref.update({"twist": twist})
+        np.testing.assert_allclose(prob.get_val(f"{name}.surface").reshape(-1, 3),
+                                   ref.coordinates("surface"), rtol=1e-14)
+    data = prob.check_partials(out_stream=None, method="fd", form="central", step=1e-6)
+    assert_check_partials(data, atol=1e-6, rtol=1e-6)
