@@ -146,6 +146,29 @@ class Geometry:
         self._dps = None
         return size
 
+    def add_control_variable(self, name, lattice, axis="z", indices=None):
+        """Expose control point displacements of a lattice along ``axis``; return the size.
+
+        pyGeo's local variables: added on top of the globals and pilots.
+
+        Parameters
+        ----------
+        name : str
+        lattice : str
+        axis : {"x", "y", "z", 0, 1, 2}
+        indices : sequence of int, optional
+            Control points (C order over the lattice shape; default all).
+        """
+        from omffd.geometry.reference_axis import axis_index
+
+        self._new_variable(name)
+        size = self.block(lattice).add_control_variable(name, axis_index(axis, "axis"),
+                                                        indices)
+        self._owner[name] = lattice
+        self._values[name] = np.zeros(size)
+        self._dps = None
+        return size
+
     def add_points(self, name, points):
         """Add (or replace) a point set; its points are assigned to lattices now."""
         if not isinstance(name, str) or not name:

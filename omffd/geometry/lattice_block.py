@@ -59,6 +59,7 @@ class LatticeBlock:
         self.depth = 0 if parent is None else parent.depth + 1
         self.transform = None
         self.pilot_variables = {}  # name -> flat indices into dX.ravel()
+        self.control_variables = {}  # name -> flat indices into dP.ravel()
         self._values = {}
         self.n = lattice.n
         if manipulation is not None:
@@ -121,10 +122,43 @@ class LatticeBlock:
         self._values[name] = np.zeros(sel.size)
         return sel.size
 
+    def add_control_variable(self, name, axis, indices=None):
+        """Expose control point displacements along ``axis`` as a variable; return its size.
+
+        The displacements are added on top of the globals and pilots (pyGeo's local
+        variables); the control points keep their index order.
+
+        Parameters
+        ----------
+        name : str
+        axis : {0, 1, 2}
+            Coordinate direction.
+        indices : sequence of int, optional
+            Control point indices (C order over the lattice shape; default all).
+        """
+        idx = np.arange(self.n) if indices is None else np.asarray(indices)
+        if idx.ndim != 1 or idx.size == 0 or not np.issubdtype(idx.dtype, np.integer):
+            raise ValueError(f"control variable {name!r}: indices must be a non-empty 1-D "
+                             "sequence of int")
+        if idx.min() < 0 or idx.max() >= self.n or np.unique(idx).size != idx.size:
+            raise ValueError(f"control variable {name!r}: indices must be distinct and in "
+                             f"0..{self.n - 1}")
+        sel = 3 * idx + int(axis)
+        for other, osel in self.control_variables.items():
+            both = np.intersect1d(sel, osel)
+            if both.size:
+                raise ValueError(f"control variable {name!r}: control point "
+                                 f"{int(both[0]) // 3} ({'xyz'[int(axis)]}) is already in "
+                                 f"{other!r}")
+        self.control_variables[name] = sel
+        self._values[name] = np.zeros(sel.size)
+        return sel.size
+
     @property
     def variables(self):
         """Name -> size of the block's own variables."""
         out = {n: s.size for n, s in self.pilot_variables.items()}
+        out.update({n: s.size for n, s in self.control_variables.items()})
         if self.transform is not None:
             out.update({n: v.size for n, v in self.transform.variables.items()})
         return out
@@ -155,6 +189,14 @@ class LatticeBlock:
                 jac.update({k: self._op @ j for k, j in gjac.items()})
         if q3:
             dp += self._op @ dx
+        for name, sel in self.control_variables.items():
+            v = np.asarray(values.get(name, self._values[name]), dtype=float).reshape(-1)
+            if v.shape != sel.shape or not np.all(np.isfinite(v)):
+                raise ValueError(f"control variable {name!r} needs {sel.size} finite values")
+            dp[sel] += v
+            j = np.zeros((self.n * 3, sel.size))
+            j[sel, np.arange(sel.size)] = 1.0
+            jac[name] = j
         return dp.reshape(self.n, 3), jac
 
     def from_parent(self, array):

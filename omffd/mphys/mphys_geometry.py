@@ -26,7 +26,8 @@ class MPhysGeometry(GeometryComp):
       ``x_<discipline>0`` (deformed), to connect to the scenarios;
     - :meth:`nom_add_lattice`, :meth:`nom_add_ref_axis` -- lattices (several, nested with
       ``parent=``) and reference axes;
-    - :meth:`nom_add_global_dv`, :meth:`nom_add_custom_dv`, :meth:`nom_add_pilot_dv` --
+    - :meth:`nom_add_global_dv`, :meth:`nom_add_custom_dv`, :meth:`nom_add_pilot_dv`,
+      :meth:`nom_add_local_dv` --
       design variables, each an input of its size (``add_design_var`` it);
     - :meth:`nom_set_constraint_surface`, :meth:`nom_add_thickness_constraints_2d`,
       :meth:`nom_add_thickness_constraints_1d`,
@@ -154,6 +155,16 @@ class MPhysGeometry(GeometryComp):
     def nom_add_pilot_dv(self, name, lattice, mask=None):
         """Add pilot displacement components of ``lattice`` as input ``name``; its size."""
         size = self.geometry.add_pilot_variable(name, lattice, mask)
+        self._declare()
+        return size
+
+    def nom_add_local_dv(self, name, lattice, axis="z", point_select=None):
+        """Add control point displacements along ``axis`` as input ``name``; its size.
+
+        pyGeo's ``nom_addLocalDV``: ``point_select`` lists control point indices (C order
+        over the lattice shape; default all). Added on top of the globals and pilots.
+        """
+        size = self.geometry.add_control_variable(name, lattice, axis, point_select)
         self._declare()
         return size
 

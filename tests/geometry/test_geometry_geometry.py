@@ -264,3 +264,27 @@ def test_deformation_gradient_of_a_damped_lattice_matches_finite_differences():
         geo.add_points("pts", pts - e)
         xm = geo.coordinates("pts")
         np.testing.assert_allclose(grad[:, :, c], (xp - xm) / (2 * h), atol=1e-7)
+
+
+def test_control_point_variables_add_on_top_and_follow_into_children():
+    geo = make_geometry()
+    n = geo.add_control_variable("local", "wing", axis="z", indices=[12, 13])
+    assert n == 2
+    geo.add_points("pts", sample_points())
+    geo.update({"twist": [0.0, 1.0, 0.0]})
+    before = geo.lattice_displacements["wing"].copy()
+    geo.update({"local": [0.01, -0.02]})
+    after = geo.lattice_displacements["wing"]
+    want = np.zeros_like(before)
+    want[12, 2], want[13, 2] = 0.01, -0.02
+    np.testing.assert_allclose(after - before, want, atol=1e-15)
+    dv = {"local": np.array([1.0, 0.5])}
+    jv = geo.jvp("pts", dv)
+    h = 1e-6
+    geo.update({"local": [0.01 + h, -0.02 + 0.5 * h]})
+    xp = geo.coordinates("pts")
+    geo.update({"local": [0.01 - h, -0.02 - 0.5 * h]})
+    xm = geo.coordinates("pts")
+    np.testing.assert_allclose(jv, (xp - xm) / (2 * h), atol=1e-9)
+    with pytest.raises(ValueError, match="control point 12 \\(z\\) is already in 'local'"):
+        geo.add_control_variable("again", "wing", indices=[12])

@@ -107,3 +107,22 @@ def test_configuration_errors():
     prob.model.add_subsystem("g", MPhysGeometry(geometry=omffd.geometry.Geometry()))
     with pytest.raises(ValueError, match="builds its geometry through its nom_"):
         prob.setup()
+
+
+def test_local_dv_moves_control_points_like_pygeo():
+    class Local(Model):
+        def configure(self):
+            geo = self.geometry
+            geo.nom_add_discipline_coords("struct")
+            geo.nom_add_lattice("wing", omffd.Lattice.box([-0.1, 0.0, -0.15],
+                                                          [1.1, 4.0, 0.15], (4, 5, 3)))
+            assert geo.nom_add_local_dv("local", "wing", axis="z") == 60
+
+    prob = om.Problem(Local())
+    prob.setup()
+    prob.set_val("geometry.local", np.full(60, 0.01))  # every control point up by 0.01
+    prob.run_model()
+    moved = prob.get_val("geometry.x_struct0").reshape(-1, 3)
+    np.testing.assert_allclose(moved, prob.model.struct + [0.0, 0.0, 0.01], atol=1e-14)
+    data = prob.check_partials(out_stream=None, method="fd", form="central", step=1e-6)
+    assert_check_partials(data, atol=1e-6, rtol=1e-6)
