@@ -3,6 +3,7 @@
 import numpy as np
 
 from omffd.geometry.section_transform import SectionTransform
+from omffd.lattice.lattice import Lattice
 
 __all__ = ["LatticeBlock"]
 
@@ -41,7 +42,10 @@ class LatticeBlock:
     """
 
     def __init__(self, name, lattice, parent=None, manipulation=None, global_mode="lattice"):
-        if getattr(lattice, "dim", None) != 3:
+        if not isinstance(lattice, Lattice):
+            raise TypeError(f"lattice {name!r} must be an omffd.Lattice, got "
+                            f"{type(lattice).__name__} (RBF spaces are not supported here)")
+        if lattice.dim != 3:
             raise ValueError(f"lattice {name!r} must be a 3-D omffd.Lattice")
         if global_mode not in _MODES:
             raise ValueError(f"global_mode must be one of {_MODES}, got {global_mode!r}")

@@ -171,6 +171,10 @@ def test_custom_variable_adds_its_displacement():
 
 def test_geometry_errors_name_what_is_wrong():
     geo = make_geometry(child=False)
+    with pytest.raises(TypeError, match="must be an omffd.Lattice, got list"):
+        geo.add_lattice("x", [[0, 0, 0]])
+    with pytest.raises(ValueError, match="must be a 3-D omffd.Lattice"):
+        geo.add_lattice("x", omffd.Lattice.box([0, 0], [1, 1], 3))
     with pytest.raises(ValueError, match="parent 'nope' is not a lattice"):
         geo.add_lattice("x", wing_lattice(), parent="nope")
     with pytest.raises(ValueError, match="must lie inside its parent"):
