@@ -16,8 +16,9 @@ class Geometry:
 
     The plain-maths counterpart of pyGeo's ``DVGeometry`` with child FFDs, on top of the
     physics-based direct manipulation: every lattice has pilot variables (Eq. (32)) and
-    global variables along a reference axis, a child lattice moves with its parent, each point
-    of a point set moves with the innermost lattice that contains it, and constraint
+    global variables along a reference axis, each point of a point set belongs to the
+    innermost lattice that contains it and moves with it and with its parent lattices (so a
+    child's motion comes on top of its parent's, which it does not change), and constraint
     functions (thickness grids, radii, volumes, areas) are evaluated on point sets of their
     own. :meth:`update` sets the variables; :meth:`coordinates`, :meth:`jvp` and :meth:`vjp`
     give the coordinates and their exact forward and reverse derivatives.
@@ -234,16 +235,8 @@ class Geometry:
                                  f"got shape {np.shape(values[k])}")
             self._values[k] = v.copy()
         dps, jacs = [], []
-        index = {name: b for b, name in enumerate(self.blocks)}
-        for block in self.blocks.values():  # parents come before their children
+        for block in self.blocks.values():
             dp, jac = block.local(self._values)
-            if block.parent is not None:
-                p = index[block.parent.name]
-                dp = dp + block.from_parent(dps[p])
-                for k, j in jacs[p].items():
-                    moved = block.from_parent(j.reshape(block.parent.n, -1)).reshape(
-                        block.n * 3, -1)
-                    jac[k] = jac[k] + moved if k in jac else moved
             dps.append(dp)
             jacs.append(jac)
         self._dps, self._jacs = dps, jacs

@@ -25,8 +25,9 @@ class LatticeBlock:
       follows;
 
     ``dP_0`` is the response to the right-hand sides of linear constraints of the manipulation
-    (zero without them). A child block's control points are embedded in its parent and move
-    with it: its total displacement is ``dP_local + b_parent(P_0) dP_parent``.
+    (zero without them). A child block must lie inside its parent (its control points are
+    checked); the points it owns move with the parent exactly as without the child, plus
+    ``b_child dP`` (see :class:`~omffd.geometry.PointSet`).
 
     Build blocks through :meth:`omffd.geometry.Geometry.add_lattice`.
 
@@ -79,7 +80,6 @@ class LatticeBlock:
             except ValueError as err:
                 raise ValueError(f"child lattice {name!r} must lie inside its parent "
                                  f"{parent.name!r}: {err}") from err
-            self._to_parent = self.parent_embedding.blending.tocsr()
 
     # ------------------------------------------------------------------ variables
     def set_reference_axis(self, axis):
@@ -202,14 +202,6 @@ class LatticeBlock:
             j[sel, np.arange(sel.size)] = 1.0
             jac[name] = j
         return dp.reshape(self.n, 3), jac
-
-    def from_parent(self, array):
-        """Map parent control point quantities (n_parent, k) to this block's (n, k)."""
-        return self._to_parent @ array
-
-    def to_parent(self, array):
-        """Transpose of :meth:`from_parent`: (n, k) -> (n_parent, k)."""
-        return self._to_parent.T @ array
 
     def __repr__(self):
         """Return a short description."""

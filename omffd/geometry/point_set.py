@@ -9,13 +9,14 @@ _GRAD_CHUNK = 32768
 
 
 class PointSet:
-    """Points embedded in the lattices of a geometry, each in one lattice only.
+    """Points embedded in the lattices of a geometry, each owned by one lattice.
 
     A point belongs to the innermost (deepest nested) lattice that contains it; among
-    lattices of equal depth, to the first one added. It then moves as ``x = x_0 + b dP`` with
-    ``dP`` the total displacement of that lattice (its own variables plus its parents'
-    motion, see :class:`~omffd.geometry.LatticeBlock`). Points in no lattice stay fixed
-    (``outside="fixed"``) or are an error (``outside="error"``).
+    lattices of equal depth, to the first one added. It moves with its lattice and with every
+    ancestor of it that contains it, ``x = x_0 + sum_l b_l(x_0) dP_l`` over that chain: the
+    parent's motion is exactly the one the point would have without the child, and the
+    child's own displacement comes on top (see :class:`~omffd.geometry.LatticeBlock`). Points
+    in no lattice stay fixed (``outside="fixed"``) or are an error (``outside="error"``).
 
     Parameters
     ----------
@@ -32,7 +33,8 @@ class PointSet:
     owner : (N,) int ndarray
         Index into ``blocks`` of each point's lattice, -1 for points that stay fixed.
     parts : list of (int, (k,) int ndarray, Embedding)
-        Per lattice that owns points: its index, the point indices, their embedding.
+        Per lattice that moves points: its index, the point indices (owned by it or by a
+        lattice nested in it), their embedding in it.
     """
 
     def __init__(self, points, blocks, outside="fixed", name="points"):
@@ -49,31 +51,43 @@ class PointSet:
             raise ValueError(f"point set {name!r}: points {bad.tolist()} are not finite")
         pts.setflags(write=False)
         self.points, self.name = pts, name
-        owner = np.full(pts.shape[0], -1)
-        depth = np.full(pts.shape[0], -1)
+        n = pts.shape[0]
+        owner = np.full(n, -1)
+        depth = np.full(n, -1)
+        inside = []
         for b, block in enumerate(blocks):
             # the lattice lies in the convex hull of its control points: only points in
             # their bounding box need locating
             lo, hi = block.lattice.bounds
             pad = 1e-9 * block.lattice.size
-            cand = np.flatnonzero(np.all((pts >= lo - pad) & (pts <= hi + pad), axis=1)
-                                  & (block.depth > depth))
-            if cand.size == 0:
-                continue
-            inside = block.lattice.locate(pts[cand], outside="fixed")[2]
-            take = cand[inside]
+            cand = np.flatnonzero(np.all((pts >= lo - pad) & (pts <= hi + pad), axis=1))
+            mask = np.zeros(n, dtype=bool)
+            if cand.size:
+                mask[cand[block.lattice.locate(pts[cand], outside="fixed")[2]]] = True
+            inside.append(mask)
+            take = mask & (block.depth > depth)
             owner[take] = b
             depth[take] = block.depth
         if outside == "error" and np.any(owner < 0):
             bad = np.flatnonzero(owner < 0)
-            raise ValueError(f"point set {name!r}: {bad.size} of {pts.shape[0]} points lie in "
+            raise ValueError(f"point set {name!r}: {bad.size} of {n} points lie in "
                              f"no lattice (outside='error'); first indices: {bad[:10].tolist()}")
         self.owner = owner
-        self.parts = []
+        index = {id(block): b for b, block in enumerate(blocks)}
+        chain = []  # the lattices each lattice's points move with: itself and its ancestors
+        for block in blocks:
+            links, up = [], block
+            while up is not None:
+                links.append(index[id(up)])
+                up = up.parent
+            chain.append(links)
+        self.parts, self._alone = [], []
         for b, block in enumerate(blocks):
-            idx = np.flatnonzero(owner == b)
+            subtree = [c for c in range(len(blocks)) if b in chain[c]]
+            idx = np.flatnonzero(inside[b] & np.isin(owner, subtree))
             if idx.size:
                 self.parts.append((b, idx, block.lattice.embed(pts[idx], outside="fixed")))
+                self._alone.append(block.parent is None and bool(np.all(owner[idx] == b)))
 
     @property
     def n_points(self):
@@ -84,14 +98,17 @@ class PointSet:
         """Return the point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
         out = np.zeros(self.points.shape)
         for b, idx, emb in self.parts:
-            out[idx] = emb.displacement(dps[b])
+            out[idx] += emb.displacement(dps[b])
         return out
 
     def coordinates(self, dps):
         """Return the deformed coordinates (N, 3)."""
         out = self.points.copy()  # the points outside every lattice stay
-        for b, idx, emb in self.parts:
-            out[idx] = emb.deform(dps[b])
+        for (b, idx, emb), alone in zip(self.parts, self._alone):
+            if alone:  # points that move with this lattice only: one pass
+                out[idx] = emb.deform(dps[b])
+            else:
+                out[idx] += emb.displacement(dps[b])
         return out
 
     def transpose(self, cot):

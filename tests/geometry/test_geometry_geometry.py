@@ -292,3 +292,19 @@ def test_control_point_variables_add_on_top_and_follow_into_children():
     np.testing.assert_allclose(jv, (xp - xm) / (2 * h), atol=1e-9)
     with pytest.raises(ValueError, match="control point 12 \\(z\\) is already in 'local'"):
         geo.add_control_variable("again", "wing", indices=[12])
+
+
+def test_a_child_lattice_does_not_change_its_parents_motion():
+    """Child points move exactly as without the child (no jump at its border), plus its own."""
+    vals = {"twist": [1.0, 2.0, -3.0], "sweep": [0.0, 0.4], "shape": np.full(12, 0.01)}
+    pts = sample_points(4000)
+    with_child, without = make_geometry(), make_geometry(child=False)
+    for geo in (with_child, without):
+        geo.add_points("pts", pts)
+        geo.update(vals)
+    np.testing.assert_allclose(with_child.coordinates("pts"), without.coordinates("pts"),
+                               atol=1e-14)
+    with_child.update({"flap_pilot": [0.0, 0.0, 0.01]})
+    child = with_child.point_sets["pts"].owner == 2
+    extra = with_child.coordinates("pts") - without.coordinates("pts")
+    assert np.abs(extra[~child]).max() == 0.0 and np.abs(extra[child]).max() > 1e-3
