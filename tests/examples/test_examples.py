@@ -15,6 +15,7 @@ EXAMPLES = {
     "fig14_ctype_lattice.py": [],
     "fig15_16_area_enrichment.py": [],
     "fig17_rae2822.py": [],
+    "mdo_oas_wing.py": ["--quick"],
     "table1_table2_mesh_quality.py": ["--quick"],
 }
 
