@@ -124,14 +124,14 @@ def test_blending_is_built_directly_as_csr_with_int32_sorted_indices(rng):
 
 def test_csr_row_blocks_share_the_matrix_and_agree_with_one_block(rng, monkeypatch):
     lat = omffd.Lattice.box([0, 0, 0], [1.0, 1.0, 1.0], (6, 6, 6), degree=3)
-    pts = rng.random((6000, 3))
+    pts = rng.random((12_000, 3))
     emb = lat.embed(pts)
     assert emb.storage == "csr" and len(emb._csr_blocks) > 1
     for _, _, blk, blk_t in emb._csr_blocks:
         assert np.shares_memory(blk.data, emb.blending.data)
         assert np.shares_memory(blk_t.indices, emb.blending.indices)
     dP = rng.standard_normal((lat.n, 3))
-    v = rng.standard_normal((6000, 3))
+    v = rng.standard_normal((12_000, 3))
     monkeypatch.setattr(lattice_embedding, "_SERIAL_NNZ", 2**40)
     single = lat.embed(pts)
     assert len(single._csr_blocks) == 1
