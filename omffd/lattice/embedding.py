@@ -297,11 +297,13 @@ class Embedding(BaseEmbedding):
         pieces = self._pieces()
         parts = np.empty((len(pieces), m, k))
         last = self._factors[-1]
+        v_t = np.ascontiguousarray(v.T)  # gathers along rows of (k, N) are the cheapest
 
         def cell(j):
             _, sl = pieces[j]
             # b^T v = lead^T (last (x) v): a GEMM over the piece's points
-            z = (last[:, None, sl] * v[rows[sl]].T[None]).reshape(-1, sl.stop - sl.start)
+            z = (last[:, None, sl] * v_t.take(rows[sl], axis=1)[None]).reshape(
+                -1, sl.stop - sl.start)
             parts[j] = (self._lead(sl) @ z.T).reshape(m, k)
 
         parallel(cell, range(len(pieces)))
