@@ -1,5 +1,7 @@
 """Damping functions that fade a deformation out towards the lattice border (Eq. (35))."""
 
+import numbers
+
 import numpy as np
 
 __all__ = ["Damping"]
@@ -42,27 +44,80 @@ class Damping:
     """
 
     def __init__(self, width=0.1, directions=None, sides="both"):
-        self._width = np.array(width, dtype=float)
-        if self._width.ndim > 1 or not np.all(np.isfinite(self._width)):
+        if isinstance(width, (bool, np.bool_, str, bytes)):
+            raise TypeError(f"width must be a float or a sequence of floats, got {width!r}")
+        try:
+            w = np.array(width, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"width must be a float or a sequence of floats, got {width!r}"
+                            ) from None
+        if w.ndim > 1 or w.size == 0 or not np.all(np.isfinite(w)):
             raise ValueError(f"width must be a finite float or a 1-D sequence, got {width!r}")
-        if np.any(self._width <= 0) or np.any(self._width > 0.5):
+        if np.any(w <= 0) or np.any(w > 0.5):
             raise ValueError(f"width must be in (0, 0.5] (parametric units), got {width!r}")
-        self.directions = None if directions is None else tuple(int(d) for d in directions)
-        self.sides = sides
+        w.setflags(write=False)
+        self._width = w
+        if directions is not None:
+            if isinstance(directions, (str, bytes)) or np.ndim(directions) != 1 or any(
+                    isinstance(d, (bool, np.bool_)) or not isinstance(d, numbers.Integral)
+                    for d in directions):
+                raise TypeError(f"directions must be a sequence of ints (parametric "
+                                f"directions), got {directions!r}")
+            directions = tuple(int(d) for d in directions)
+            if any(d < 0 for d in directions):
+                raise ValueError(f"directions must be >= 0, got {directions!r}")
+        self._directions = directions
         if isinstance(sides, str):
             if sides not in _SIDES:
                 raise ValueError(f"sides must be one of {_SIDES}, got {sides!r}")
-        elif any(s not in _SIDES for s in sides):
-            raise ValueError(f"each entry of sides must be one of {_SIDES}, got {sides!r}")
+        elif not isinstance(sides, (list, tuple)) or any(
+                not isinstance(x, str) or x not in _SIDES for x in sides):
+            raise ValueError(f"sides must be one of {_SIDES} or a sequence of them, got "
+                             f"{sides!r}")
+        else:
+            sides = tuple(sides)
+        self._sides = sides
 
-    def _setup(self, dim):
-        dirs = tuple(range(dim)) if self.directions is None else self.directions
-        if any(d < 0 or d >= dim for d in dirs):
-            raise ValueError(f"directions must be in 0..{dim - 1}, got {self.directions!r}")
-        width = np.broadcast_to(self._width, (dim,)) if self._width.ndim == 0 else self._width
+    @property
+    def width(self):
+        """Width of the transition band, one value or one per direction (read-only ndarray)."""
+        return self._width
+
+    @property
+    def directions(self):
+        """The damped parametric directions (tuple of int; None: all)."""
+        return self._directions
+
+    @property
+    def sides(self):
+        """The damped end(s) of each direction (str or tuple of str)."""
+        return self._sides
+
+    def check_dim(self, dim):
+        """Check the damping against a ``dim``-dimensional lattice and resolve its settings.
+
+        Parameters
+        ----------
+        dim : int
+            Number of parametric directions.
+
+        Returns
+        -------
+        directions : tuple of int
+            The damped directions.
+        width : (dim,) ndarray
+            Width per direction.
+        sides : tuple of str
+            Damped side(s) per direction.
+        """
+        dirs = tuple(range(dim)) if self._directions is None else self._directions
+        if any(d >= dim for d in dirs):
+            raise ValueError(f"directions must be in 0..{dim - 1}, got {self._directions!r}")
+        w = self._width
+        width = np.broadcast_to(w, (dim,)) if w.ndim == 0 else w
         if width.size != dim:
             raise ValueError(f"width must have {dim} entries (one per direction), got {width.size}")
-        sides = (self.sides,) * dim if isinstance(self.sides, str) else tuple(self.sides)
+        sides = (self._sides,) * dim if isinstance(self._sides, str) else self._sides
         if len(sides) != dim:
             raise ValueError(f"sides must have {dim} entries (one per direction), got {len(sides)}")
         return dirs, width, sides
@@ -84,7 +139,7 @@ class Damping:
         """
         params = np.atleast_2d(np.asarray(params, dtype=float))
         npt, dim = params.shape
-        dirs, width, sides = self._setup(dim)
+        dirs, width, sides = self.check_dim(dim)
         factors = np.ones((npt, dim))
         derivs = np.zeros((npt, dim))
         for d in dirs:
@@ -109,6 +164,6 @@ class Damping:
     def __repr__(self):
         """Return a readable description."""
         return (
-            f"Damping(width={self._width.tolist()!r}, directions={self.directions!r}, "
-            f"sides={self.sides!r})"
+            f"Damping(width={self._width.tolist()!r}, directions={self._directions!r}, "
+            f"sides={self._sides!r})"
         )

@@ -1,13 +1,19 @@
-"""Inversion of a curvilinear lattice map by a vectorized Newton method."""
+"""Parametric coordinates of physical points: closed-form on a box, else vectorized Newton."""
+
+import numbers
 
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["invert_map"]
+from omffd.space import check_points
+
+__all__ = ["invert_map", "locate_points", "parametric_coordinates"]
 
 _CHUNK = 262144
 _MAX_ITER = 40
 _TOL = 1e-13
+_INSIDE_TOL = 1e-12
+_OUTSIDE = ("fixed", "error")
 
 
 def _sample_params(lattice, per_span):
@@ -21,8 +27,8 @@ def _sample_params(lattice, per_span):
     return np.stack([g.ravel() for g in grids], axis=1)
 
 
-def _newton(lattice, points, start):
-    """Projected Newton iteration on x(U) = X; returns U and a converged flag."""
+def _newton(lattice, points, start, lo=-0.5, hi=1.5):
+    """Projected Newton iteration on x(U) = X within [lo, hi]; returns U and a converged flag."""
     u = start.copy()
     conv = np.zeros(points.shape[0], dtype=bool)
     active = np.arange(points.shape[0])
@@ -38,7 +44,7 @@ def _newton(lattice, points, start):
         step[bad] = 0.0
         big = np.abs(step).max(axis=1)
         scale = np.where(big > 0.25, 0.25 / np.maximum(big, 1e-300), 1.0)
-        ua = np.clip(ua - step * scale[:, None], -0.5, 1.5)
+        ua = np.clip(ua - step * scale[:, None], lo, hi)
         u[active] = ua
         done = (big <= _TOL) & ~bad
         conv[active[done]] = True
@@ -52,12 +58,15 @@ def invert_map(lattice, points):
     The start of each Newton iteration is the nearest sample (KD-tree) of a parametric grid
     with a few samples per knot span; points that do not converge are retried once from a
     finer grid. Steps are limited to 0.25 in parametric units and iterates are kept within
-    [-0.5, 1.5], where the map is its polynomial extension.
+    [-0.5, 1.5], where the map is its polynomial extension. The extension may fold back over
+    the lattice, so a point inside can also have a preimage outside [0, 1]: a point that
+    converged outside is searched again within [0, 1], and its inside preimage is kept if
+    there is one.
 
     Parameters
     ----------
     lattice : Lattice
-        A lattice (its ``_local`` evaluation is used).
+        A lattice (its :meth:`~omffd.Lattice.map_and_jacobian` is used).
     points : (N, dim) ndarray
         Physical points.
 
@@ -83,4 +92,91 @@ def invert_map(lattice, points):
             u, c = _newton(lattice, points[sel], samples[near])
             params[sel] = u
             conv[sel] = c
+    out = np.flatnonzero(conv & ((params.min(axis=1) < -_INSIDE_TOL)
+                                 | (params.max(axis=1) > 1 + _INSIDE_TOL)))
+    if out.size:  # a second preimage inside [0, 1]?
+        samples = _sample_params(lattice, 16)
+        tree = cKDTree(lattice.evaluate(samples))
+        for s in range(0, out.size, _CHUNK):
+            sel = out[s : s + _CHUNK]
+            _, near = tree.query(points[sel])
+            u, c = _newton(lattice, points[sel], samples[near], 0.0, 1.0)
+            params[sel[c]] = u[c]
     return params, conv
+
+
+def parametric_coordinates(lattice, points):
+    """Parametric coordinates ``U`` with ``x(U) = points``, closed-form if the map is affine.
+
+    Parameters
+    ----------
+    lattice : Lattice
+        The lattice.
+    points : (N, dim) ndarray
+        Validated physical points.
+
+    Returns
+    -------
+    params : (N, dim) ndarray
+        Parametric coordinates (unclipped).
+    converged : (N,) bool ndarray or None
+        Newton's convergence flags (None for an affine map, where every point is exact).
+    """
+    affine = lattice.affine_map
+    if affine is None:
+        return invert_map(lattice, points)
+    a, c = affine
+    if np.count_nonzero(a - np.diag(np.diag(a))) == 0:  # axis-aligned box
+        params = points - c
+        params *= 1.0 / np.diag(a)
+    else:
+        params = (points - c) @ np.linalg.inv(a).T
+    return params, None
+
+
+def locate_points(lattice, points, outside="fixed", tol=1e-12):
+    """Validate points and find their parametric coordinates in a lattice.
+
+    Parameters
+    ----------
+    lattice : Lattice
+        The lattice.
+    points : (N, dim) array_like
+        Points (copied, never modified).
+    outside : {"fixed", "error"}
+        Points outside the lattice: keep them in place, or raise a ValueError listing them.
+    tol : float
+        Parametric tolerance for a point to count as on the border (inside).
+
+    Returns
+    -------
+    points : (N, dim) ndarray
+        A validated copy of the points.
+    params : (N, dim) ndarray
+        Parametric coordinates, clipped onto [0, 1] only within ``tol``; NaN where the
+        inversion did not converge.
+    inside : (N,) bool ndarray
+    """
+    if not isinstance(outside, str) or outside not in _OUTSIDE:
+        raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not (
+            0 <= tol < 0.5):
+        raise ValueError(f"tol must be a float in [0, 0.5), got {tol!r}")
+    pts = check_points(points, lattice.dim)
+    params, converged = parametric_coordinates(lattice, pts)
+    inside = (params.min(axis=1) >= -tol) & (params.max(axis=1) <= 1.0 + tol)
+    if converged is not None:
+        inside &= converged
+    if outside == "error" and not np.all(inside):
+        bad = np.flatnonzero(~inside)
+        raise ValueError(
+            f"{bad.size} of {pts.shape[0]} points lie outside the lattice (outside='error'); "
+            f"first indices: {bad[:10].tolist()}"
+        )
+    if np.all(inside):
+        np.clip(params, 0.0, 1.0, out=params)
+    else:
+        np.clip(params, 0.0, 1.0, out=params, where=inside[:, None])
+    if converged is not None:
+        params[~converged] = np.nan
+    return pts, params, inside

@@ -1,4 +1,12 @@
-"""Checks and set-up pieces of the direct manipulation: pilots, masks, fixed dofs, energy."""
+"""Checks of the direct manipulation's arguments, all made before any work is done.
+
+Every public argument of :class:`omffd.DirectManipulation` is checked here for type and
+value, whatever the method (``energy`` and ``poisson`` also with ``method="linear"``), with a
+message that names the argument and, where it applies, the index at fault.
+"""
+
+import numbers
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -6,29 +14,208 @@ from scipy.spatial import cKDTree
 from omffd.manipulation.constraints.base import GeometricConstraint
 from omffd.manipulation.constraints.linear import LinearConstraint
 from omffd.manipulation.energy import EnergyDomain
-from omffd.manipulation.stiffness import assemble_stiffness
+from omffd.manipulation.stiffness import assemble_stiffness, check_poisson
+from omffd.space import Space
 
-__all__ = ["assemble_energy", "check_coincident", "check_mask", "check_pilots", "fixed_dofs",
-           "split_constraints"]
+__all__ = ["ManipulationOptions", "assemble_energy", "check_coincident", "check_mask",
+           "check_options", "check_pilots", "fixed_dofs"]
 
-_AXES = "xyz"
+AXES = "xyz"
+METHODS = ("physics", "linear")
 
 
-def check_pilots(pilots, dim):
-    """Return the pilots as a read-only (q, dim) float array, or raise naming the fault."""
-    p = np.array(pilots, dtype=float)
+@dataclass(frozen=True)
+class ManipulationOptions:
+    """The checked options of a direct manipulation (see :func:`check_options`).
+
+    Attributes
+    ----------
+    method : str
+        ``"physics"`` or ``"linear"``.
+    energy : EnergyDomain
+        The energy's integration domain (``"box"`` becomes ``EnergyDomain.box()``).
+    poisson : float
+        Poisson ratio.
+    freeze, fixed, symmetry
+        As given (``fixed`` as an int array, ``symmetry`` as a tuple of ``(axis, value)``).
+    linear : tuple of LinearConstraint
+        The linear constraints.
+    geometric : tuple of GeometricConstraint
+        The area, volume and thickness constraints.
+    regularization : float
+        Energy regularization.
+    """
+
+    method: str
+    energy: EnergyDomain
+    poisson: float
+    freeze: object
+    fixed: object
+    symmetry: tuple
+    linear: tuple
+    geometric: tuple
+    regularization: float
+
+
+def check_options(space, method, energy, poisson, freeze, fixed, symmetry, constraints,
+                  regularization):
+    """Check every option of a direct manipulation and return them in a normal form.
+
+    Parameters
+    ----------
+    space : Space
+        The deformation space.
+    method, energy, poisson, freeze, fixed, symmetry, constraints, regularization
+        As for :class:`omffd.DirectManipulation`.
+
+    Returns
+    -------
+    ManipulationOptions
+    """
+    if not isinstance(space, Space):
+        raise TypeError(f"space must be an omffd Space (Lattice or RBFSpace), got "
+                        f"{type(space).__name__}")
+    if not isinstance(method, str) or method not in METHODS:
+        hint = (" (large rotations: omffd.manipulation.CorotationalManipulation)"
+                if method == "corotational" else "")
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}{hint}")
+    linear, geometric = _split_constraints(constraints)
+    return ManipulationOptions(
+        method=method, energy=_check_energy(energy), poisson=check_poisson(poisson),
+        freeze=_check_freeze(freeze, space), fixed=_check_fixed(fixed, space.n),
+        symmetry=_check_symmetry(symmetry, space.dim), linear=linear, geometric=geometric,
+        regularization=_check_regularization(regularization))
+
+
+def _check_energy(energy):
+    if isinstance(energy, str):
+        if energy != "box":
+            raise ValueError(f"energy must be 'box' or an EnergyDomain, got {energy!r}")
+        return EnergyDomain.box()
+    if not isinstance(energy, EnergyDomain):
+        raise TypeError(f"energy must be 'box' or an EnergyDomain, got {type(energy).__name__}")
+    return energy
+
+
+def _check_regularization(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"regularization must be a non-negative float, got {value!r}")
+    if not (np.isfinite(value) and value >= 0):
+        raise ValueError(f"regularization must be a non-negative float, got {value!r}")
+    return float(value)
+
+
+def _check_freeze(freeze, space):
+    if freeze is None:
+        return None
+    if not isinstance(freeze, (str, list, tuple)):
+        raise TypeError(f"freeze must be None, 'all', a face name or a list of face names, got "
+                        f"{freeze!r}")
+    space.border_indices(freeze)  # checks the names (an RBF space has no faces: an error)
+    return freeze if isinstance(freeze, str) else tuple(freeze)
+
+
+def _check_fixed(fixed, n):
+    if fixed is None:
+        return None
+    idx = np.array(fixed, dtype=object).ravel()
+    for j, i in enumerate(idx):
+        if isinstance(i, (bool, np.bool_)) or not isinstance(i, numbers.Integral):
+            raise TypeError(f"fixed must hold control point indices (ints); fixed[{j}] is "
+                            f"{i!r}")
+        if not 0 <= i < n:
+            raise ValueError(f"fixed must hold control point indices in 0..{n - 1}; fixed[{j}] "
+                             f"is {i}")
+    return idx.astype(np.intp)
+
+
+def _check_symmetry(symmetry, dim):
+    if symmetry is None:
+        return ()
+    if not isinstance(symmetry, (list, tuple)) or len(symmetry) == 0:
+        raise TypeError(f"symmetry must be an (axis, value) pair or a list of them, got "
+                        f"{symmetry!r}")
+    single = len(symmetry) == 2 and not isinstance(symmetry[0], (list, tuple))
+    planes = [symmetry] if single else list(symmetry)
+    out = []
+    for j, plane in enumerate(planes):
+        where = "symmetry" if single else f"symmetry[{j}]"
+        if not isinstance(plane, (list, tuple)) or len(plane) != 2:
+            raise TypeError(f"{where} must be an (axis, value) pair, got {plane!r}")
+        axis, value = plane
+        allowed = list(range(dim)) + list(AXES[:dim])
+        if isinstance(axis, (bool, np.bool_)) or axis not in allowed:
+            raise ValueError(f"symmetry axis must be in 0..{dim - 1} or one of "
+                             f"{list(AXES[:dim])}, got {axis!r}")
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or (
+                not np.isfinite(value)):
+            raise TypeError(f"{where}: the plane position must be a finite number, got "
+                            f"{value!r}")
+        out.append((AXES.index(axis) if isinstance(axis, str) else int(axis), float(value)))
+    return tuple(out)
+
+
+def _split_constraints(constraints):
+    if not isinstance(constraints, (list, tuple)):
+        raise TypeError(f"constraints must be a list of constraints, got "
+                        f"{type(constraints).__name__}")
+    linear, geometric = [], []
+    for j, c in enumerate(constraints):
+        if isinstance(c, LinearConstraint):
+            linear.append(c)
+        elif isinstance(c, GeometricConstraint):
+            geometric.append(c)
+        else:
+            raise TypeError(f"constraints[{j}] must be a LinearConstraint or a geometric "
+                            f"constraint, got {type(c).__name__}")
+    return tuple(linear), tuple(geometric)
+
+
+def check_pilots(pilots, dim, name="pilots"):
+    """Return the pilots as a read-only (q, dim) float array, or raise naming the fault.
+
+    Parameters
+    ----------
+    pilots : (q, dim) array_like
+        Pilot points.
+    dim : int
+        Spatial dimension.
+    name : str
+        Argument name for the messages.
+
+    Returns
+    -------
+    (q, dim) ndarray
+    """
+    try:
+        p = np.array(pilots, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a numeric (q, {dim}) array, got "
+                        f"{type(pilots).__name__}") from None
     if p.ndim != 2 or p.shape[1] != dim or p.shape[0] < 1:
-        raise ValueError(f"pilots must have shape (q, {dim}) with q >= 1, got "
+        raise ValueError(f"{name} must have shape (q, {dim}) with q >= 1, got "
                          f"{np.shape(pilots)}")
     if not np.all(np.isfinite(p)):
         bad = np.flatnonzero(~np.all(np.isfinite(p), axis=1))
-        raise ValueError(f"pilots must be finite; pilots {bad[:10].tolist()} are not")
+        raise ValueError(f"{name} must be finite; {name} {bad[:10].tolist()} are not")
     p.setflags(write=False)
     return p
 
 
 def check_mask(mask, q, dim):
-    """Return the (q, dim) boolean pilot mask (default all True), read-only."""
+    """Return the (q, dim) boolean pilot mask (default all True), read-only.
+
+    Parameters
+    ----------
+    mask : (q, dim) array_like of bool or None
+        Prescribed pilot components.
+    q, dim : int
+        Number of pilots and dimension.
+
+    Returns
+    -------
+    (q, dim) bool ndarray
+    """
     if mask is None:
         m = np.ones((q, dim), dtype=bool)
     else:
@@ -43,7 +230,15 @@ def check_mask(mask, q, dim):
 
 
 def check_coincident(pilots, size):
-    """Raise if two pilots are closer than ``1e-9 size``."""
+    """Raise if two pilots are closer than ``1e-9 size``.
+
+    Parameters
+    ----------
+    pilots : (q, dim) ndarray
+        Pilot points.
+    size : float
+        Length scale of the space.
+    """
     tol = 1e-9 * size
     pairs = cKDTree(pilots).query_pairs(tol, output_type="ndarray")
     if pairs.size:
@@ -51,8 +246,15 @@ def check_coincident(pilots, size):
         raise ValueError(f"pilots {i} and {j} coincide (closer than {tol:.1e})")
 
 
-def fixed_dofs(space, freeze, fixed, symmetry):
+def fixed_dofs(space, options):
     """Degrees of freedom held at zero: frozen faces, fixed points, symmetry planes.
+
+    Parameters
+    ----------
+    space : Space
+        The deformation space.
+    options : ManipulationOptions
+        The checked options.
 
     Returns
     -------
@@ -62,54 +264,34 @@ def fixed_dofs(space, freeze, fixed, symmetry):
     dim, n = space.dim, space.n
     out = np.zeros(n * dim, dtype=bool)
     ar = np.arange(dim)
-    if freeze is not None:
-        if not hasattr(space, "border_indices"):
-            raise ValueError("freeze needs a lattice; use fixed= with control point indices")
-        idx = space.border_indices(freeze)
+    if options.freeze is not None:
+        idx = space.border_indices(options.freeze)
         out[(idx[:, None] * dim + ar).ravel()] = True
-    if fixed is not None:
-        idx = np.array(fixed).ravel()
-        if not np.issubdtype(idx.dtype, np.integer) or np.any((idx < 0) | (idx >= n)):
-            raise ValueError(f"fixed must hold control point indices in 0..{n - 1}")
-        out[(idx[:, None] * dim + ar).ravel()] = True
-    if symmetry is not None:
-        single = np.ndim(symmetry[0]) == 0 and len(symmetry) == 2 and not isinstance(
-            symmetry[0], (tuple, list))
-        planes = [symmetry] if single else list(symmetry)
-        cps = space.control_points.reshape(-1, dim)
-        for axis, value in planes:
-            axis = _AXES.index(axis) if isinstance(axis, str) else int(axis)
-            if not 0 <= axis < dim:
-                raise ValueError(f"symmetry axis must be in 0..{dim - 1}, got {axis}")
-            on = np.flatnonzero(np.abs(cps[:, axis] - float(value)) <= 1e-9 * space.size)
-            if on.size == 0:
-                raise ValueError(f"symmetry: no control point lies on the plane "
-                                 f"{_AXES[axis]} = {value}")
-            out[on * dim + axis] = True
+    if options.fixed is not None:
+        out[(options.fixed[:, None] * dim + ar).ravel()] = True
+    cps = space.control_points.reshape(-1, dim)
+    for axis, value in options.symmetry:
+        on = np.flatnonzero(np.abs(cps[:, axis] - value) <= 1e-9 * space.size)
+        if on.size == 0:
+            raise ValueError(f"symmetry: no control point lies on the plane "
+                             f"{AXES[axis]} = {value:g}")
+        out[on * dim + axis] = True
     return out
 
 
-def split_constraints(constraints):
-    """Split constraints into linear and geometric ones, rejecting anything else."""
-    linear, geometric = [], []
-    for j, c in enumerate(constraints):
-        if isinstance(c, LinearConstraint):
-            linear.append(c)
-        elif isinstance(c, GeometricConstraint):
-            geometric.append(c)
-        else:
-            raise TypeError(f"constraints[{j}] must be a LinearConstraint or a geometric "
-                            f"constraint, got {type(c).__name__}")
-    return linear, geometric
+def assemble_energy(space, options):
+    """Stiffness matrix ``K`` of the options' energy domain in ``space`` (Eqs. (28), (39)).
 
+    Parameters
+    ----------
+    space : Space
+        The deformation space.
+    options : ManipulationOptions
+        The checked options (``energy`` and ``poisson`` are used).
 
-def assemble_energy(space, energy, poisson):
-    """Stiffness of ``energy`` ("box" or an :class:`EnergyDomain`) in ``space``."""
-    if isinstance(energy, str):
-        if energy != "box":
-            raise ValueError(f"energy must be 'box' or an EnergyDomain, got {energy!r}")
-        energy = EnergyDomain.box()
-    if not isinstance(energy, EnergyDomain):
-        raise TypeError(f"energy must be 'box' or an EnergyDomain, got {type(energy)}")
-    params, weights = energy.integration(space)
-    return assemble_stiffness(space, params, weights, poisson)
+    Returns
+    -------
+    (n*dim, n*dim) ndarray or sparse matrix
+    """
+    params, weights = options.energy.integration(space)
+    return assemble_stiffness(space, params, weights, options.poisson)

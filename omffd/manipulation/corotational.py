@@ -5,61 +5,56 @@ strain, but a finite rotation does, so large rotations of the pilots distort the
 30 degree rotation of the Section III airfoil is off by about 0.012 chord). The corotational
 energy measures the strain after removing the local rotation of every integration point,
 
-``eps_i = sym(R_i^T F_i) - I``, ``F_i = I + grad(dx)(x_i)``, ``R_i`` the rotation of the polar
-decomposition ``F_i = R_i U_i``,
+``eps_i = U_i - I = sym(R_i^T F_i) - I``, ``F_i = I + grad(dx)(x_i)``, ``F_i = R_i U_i`` the
+polar decomposition,
+
+``E = sum_i w_i e(F_i)``, ``e(F) = 1/2 (lambda tr(eps)^2 + 2 mu eps:eps)``,
 
 so every rigid motion, of any size, has zero energy. It is minimized subject to the same
 pilot and linear constraints by fixed-point iterations: with the rotations frozen the energy is
-quadratic in ``dP`` (a KKT solve), then the rotations are updated from the new deformation.
+quadratic in ``dP`` (one constrained solve,
+:meth:`omffd.DirectManipulation.constrained_minimum`), then the rotations are updated from the
+new deformation. At the fixed point ``R^T F`` is symmetric and the stress ``sigma = lambda
+tr(eps) I + 2 mu eps`` commutes with ``U``, so the fixed point is a stationary point of ``E``
+itself; :meth:`CorotationalManipulation.jacobian` differentiates it exactly with the
+consistent tangent (:func:`omffd.manipulation.corotational_tangent.tangent_stiffness`).
 """
 
 import numpy as np
 
+from omffd._properties import read_only
+from omffd.lattice.lattice import Lattice
+from omffd.manipulation.base import Manipulation
+from omffd.manipulation.corotational_tangent import (
+    deformation_gradients,
+    polar_rotation,
+    tangent_stiffness,
+)
 from omffd.manipulation.direct_manipulation import DirectManipulation
-from omffd.manipulation.energy import EnergyDomain
-from omffd.manipulation.kkt import KKTSolver
 from omffd.manipulation.stiffness import lame_constants
 
 __all__ = ["CorotationalManipulation"]
 
 
-def _polar_rotation(f):
-    """Rotation factor of the polar decomposition of each (dim, dim) matrix in ``f``."""
-    w, _, vt = np.linalg.svd(f)
-    r = w @ vt
-    neg = np.linalg.det(r) < 0
-    if np.any(neg):
-        w = w.copy()
-        w[neg, :, -1] *= -1.0
-        r[neg] = w[neg] @ vt[neg]
-    return r
-
-
-class CorotationalManipulation:
+class CorotationalManipulation(Manipulation):
     """Physics-based direct manipulation whose energy ignores finite rigid rotations.
+
+    It takes the same arguments as :class:`~omffd.DirectManipulation` (``method`` must be
+    ``"physics"``: the corotational energy is an elastic energy), whose constraint handling
+    and checks are reused; the constraints must be linear (no area, volume or thickness).
 
     Parameters
     ----------
     space : Lattice
-        The deformation space.
+        The deformation space (its energy is integrated per knot-span cell).
     pilots : (q, dim) array_like
         Pilot points.
+    method : {"physics"}
+        Accepted for the signature of :class:`~omffd.DirectManipulation`.
     energy : "box" or EnergyDomain
         Integration points of the energy, as for :class:`~omffd.DirectManipulation`.
-    poisson : float
-        Poisson ratio.
-    **kwargs
-        ``freeze``, ``fixed``, ``symmetry``, ``constraints`` (linear only), ``pilot_mask``:
-        as for :class:`~omffd.DirectManipulation`, whose constraint handling and checks are
-        reused.
-
-    Attributes
-    ----------
-    linear : DirectManipulation
-        The linear (small-displacement) manipulation: the first iterate, and
-        ``linear.operator`` is the derivative of :meth:`solve` at ``dX = 0``.
-    history : list of float
-        Relative step of each iteration of the last :meth:`solve`.
+    poisson, freeze, fixed, symmetry, constraints, pilot_mask, regularization
+        As for :class:`~omffd.DirectManipulation`.
 
     Examples
     --------
@@ -73,38 +68,83 @@ class CorotationalManipulation:
     True
     """
 
-    def __init__(self, space, pilots, energy="box", poisson=0.25, **kwargs):
-        self.linear = DirectManipulation(space, pilots, method="physics", energy=energy,
-                                         poisson=poisson, **kwargs)
-        if self.linear._geometric:
+    def __init__(self, space, pilots, method="physics", energy="box", *, poisson=0.25,
+                 freeze=None, fixed=None, symmetry=None, constraints=(), pilot_mask=None,
+                 regularization=0.0):
+        if method != "physics":
+            raise ValueError(f"method must be 'physics' for the corotational energy, got "
+                             f"{method!r} (the direct linear method has no energy)")
+        self._linear = DirectManipulation(
+            space, pilots, method="physics", energy=energy, poisson=poisson, freeze=freeze,
+            fixed=fixed, symmetry=symmetry, constraints=constraints, pilot_mask=pilot_mask,
+            regularization=regularization)
+        if not self._linear.is_linear:
             raise ValueError("CorotationalManipulation takes linear constraints only")
-        if self.linear.least_squares:
+        if self._linear.least_squares:
             raise ValueError("CorotationalManipulation needs at most as many pilot equations "
                              "as free degrees of freedom")
-        self.space = space
-        self.dim, self.n = space.dim, space.n
-        if isinstance(energy, str):
-            energy = EnergyDomain.box()
-        params, weights = energy.integration(space)
+        if not isinstance(space, Lattice):
+            raise TypeError(f"CorotationalManipulation needs a Lattice (its energy is "
+                            f"integrated per knot-span cell), got {type(space).__name__}")
+        params, weights = self._linear.energy.integration(space)
         order, starts, _ = space.cell_groups(params)  # points of a cell share their dofs
         params, weights = params[order], weights[order]
         idx, _, grads = space.shape_functions(params, grad=True, index=True, damped=False)
         self._idx, self._grads, self._weights, self._starts = idx, grads, weights, starts
-        lam, mu = lame_constants(1.0, poisson)
+        self._lame = lame_constants(1.0, self._linear.poisson)
+        lam, mu = self._lame
         # D on a flattened displacement gradient H (c, k): lam vec(I) vec(I)^T + mu (I + T)
         dim = space.dim
         eye = np.eye(dim).ravel()
         transpose = np.eye(dim * dim).reshape(dim, dim, dim, dim).transpose(0, 1, 3, 2).reshape(
             dim * dim, dim * dim)
         self._dmat = lam * np.outer(eye, eye) + mu * (np.eye(dim * dim) + transpose)
-        self.history = []
+        self._history = []
+        self._last = None
+
+    linear = read_only("_linear", "The linear (small-displacement) manipulation: the first "
+                                  "iterate; ``linear.operator`` is the derivative at dX = 0.")
+
+    @property
+    def history(self):
+        """Relative step of each iteration of the last :meth:`solve` (a copy)."""
+        return list(self._history)
+
+    @property
+    def space(self):
+        """The deformation space."""
+        return self._linear.space
+
+    @property
+    def pilots(self):
+        """The pilot points, (q, dim) (read-only)."""
+        return self._linear.pilots
+
+    @property
+    def pilot_mask(self):
+        """Prescribed pilot components, (q, dim) bool (read-only)."""
+        return self._linear.pilot_mask
+
+    @property
+    def pilot_embedding(self):
+        """The pilots embedded in the space."""
+        return self._linear.pilot_embedding
+
+    @property
+    def is_linear(self):
+        """False: the corotational energy is not quadratic."""
+        return False
+
+    @property
+    def operator(self):
+        """``d(dP.ravel()) / d(dX.ravel())`` at ``dX = 0``: that of :attr:`linear`."""
+        return self._linear.operator
 
     def _rotated_system(self, dP):
         """Stiffness and load of the energy with the rotations of ``dP`` frozen."""
         dim = self.dim
         idx, g, w = self._idx, self._grads, self._weights
-        f = np.eye(dim) + np.einsum("ima,imk->iak", dP[idx], g)
-        r = _polar_rotation(f)
+        r = polar_rotation(deformation_gradients(dP, idx, g))
         e0 = 0.5 * (r.transpose(0, 2, 1) + r) - np.eye(dim)
         # H = R^T grad(u): H[i, c, k] = sum_{a, al} u[a, al] R[i, al, c] g[i, a, k]
         bmat = r[:, None, :, :, None] * g[:, :, None, None, :]  # (i, m, al, c, k)
@@ -126,6 +166,26 @@ class CorotationalManipulation:
         load = np.bincount(dof.ravel(), floc.ravel(), minlength=ndof)
         return 0.5 * (k + k.T), load
 
+    def step(self, dP, dX, dV=None):
+        """One fixed-point step: the minimizer with the rotations of ``dP`` frozen.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            The current iterate.
+        dX : (q, dim) array_like
+            Pilot displacements.
+        dV : (k,) array_like, optional
+            Right-hand sides of the linear constraints.
+
+        Returns
+        -------
+        (n, dim) ndarray
+            The next iterate.
+        """
+        k, load = self._rotated_system(self.space.check_dp(dP))
+        return self._linear.constrained_minimum(k, load, dX, dV)
+
     def solve(self, dX, dV=None, tol=1e-12, max_iter=100):
         """Control point displacements minimizing the corotational energy.
 
@@ -144,26 +204,60 @@ class CorotationalManipulation:
         -------
         dP : (n, dim) ndarray
         """
-        lin = self.linear
-        r = lin._rhs(dX, dV)
-        free = lin.free
-        dP = lin.solve(dX, dV)
-        self.history = []
+        key = (np.asarray(dX, dtype=float).tobytes(),
+               None if dV is None else np.asarray(dV, dtype=float).tobytes(), tol, max_iter)
+        if self._last is not None and self._last[0] == key:
+            return self._last[1].copy()
+        dP = self._linear.solve(dX, dV)
+        history = []
         for _ in range(max_iter):
-            k, load = self._rotated_system(dP)
-            kff = k[np.ix_(free, free)] / lin._kscale
-            solver = KKTSolver(kff, lin._crows)
-            u, _ = solver.solve(-load[free] / lin._kscale, r)
-            new = lin._full(u)
+            new = self.step(dP, dX, dV)
             step = float(np.abs(new - dP).max() / max(np.abs(new).max(), 1e-300))
-            self.history.append(step)
+            history.append(step)
             dP = new
             if step <= tol:
+                self._history = history
+                self._last = (key, dP.copy())
                 return dP
+        self._history = history
         raise ValueError(f"the corotational iterations did not converge in {max_iter} steps "
-                         f"(last relative step {self.history[-1]:.1e})")
+                         f"(last relative step {history[-1]:.1e})")
 
-    def pilot_rmse(self, dX, dP):
-        """Root-mean-square error of the prescribed pilot displacements achieved by ``dP``."""
-        return self.linear.pilot_rmse(dX, dP)
+    def tangent(self, dP):
+        """Hessian of the corotational energy at ``dP`` (the consistent tangent).
 
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (n*dim, n*dim) ndarray
+            ``d2 E / d dP^2``, point-major dofs.
+        """
+        return tangent_stiffness(self.space.check_dp(dP), self._idx, self._grads,
+                                 self._weights, self._starts, *self._lame)
+
+    def jacobian(self, dX, dV=None):
+        """Exact ``d(dP.ravel()) / d(dX.ravel())`` at ``dX``.
+
+        The solution is differentiated through its optimality conditions with the
+        consistent tangent :meth:`tangent` (equal to the linear stiffness at ``dX = 0``).
+
+        Parameters
+        ----------
+        dX : (q, dim) array_like
+            Pilot displacements.
+        dV : (k,) array_like, optional
+            Right-hand sides of the linear constraints.
+
+        Returns
+        -------
+        (n*dim, q*dim) ndarray
+        """
+        return self._linear.constrained_jacobian(self.tangent(self.solve(dX, dV)))
+
+    def __repr__(self):
+        """Return a short description."""
+        return f"CorotationalManipulation(q={self.q}, n={self.n})"

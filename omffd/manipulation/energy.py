@@ -1,9 +1,16 @@
 """Integration domains of the deformation energy (Eqs. (33), (34), (36), (38)-(40))."""
 
+import numbers
+
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omffd._properties import read_only
+from omffd.space import Space
+
 __all__ = ["EnergyDomain"]
+
+_KINDS = ("box", "points", "mesh_nodes", "distance")
 
 
 class EnergyDomain:
@@ -29,17 +36,52 @@ class EnergyDomain:
     """
 
     def __init__(self, kind, points=None, weights=None, order=None):
-        self.kind = kind
-        self.points = None if points is None else np.array(points, dtype=float)
-        self.weights = None if weights is None else np.array(weights, dtype=float)
-        self.order = order
-        if self.points is not None:
-            for a in (self.points, self.weights):
-                a.setflags(write=False)
+        if not isinstance(kind, str) or kind not in _KINDS:
+            raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}; build an "
+                             "EnergyDomain with EnergyDomain.box(), .points(), .mesh_nodes() "
+                             "or .distance()")
+        if order is not None and (isinstance(order, (bool, np.bool_))
+                                  or not isinstance(order, numbers.Integral)):
+            raise TypeError(f"order must be an int >= 1 or None, got {order!r}")
+        if order is not None and order < 1:
+            raise ValueError(f"order must be >= 1, got {order!r}")
+        if kind == "box":
+            if points is not None or weights is not None:
+                raise ValueError("an EnergyDomain of kind 'box' takes no points or weights")
+            pts = w = None
+        else:
+            if order is not None:
+                raise ValueError(f"order applies to kind 'box' only, not {kind!r}")
+            if points is None:
+                raise ValueError(f"an EnergyDomain of kind {kind!r} needs points")
+            pts = _check_points(points)
+            w = np.ones(pts.shape[0]) if weights is None else _check_weights(weights,
+                                                                             pts.shape[0])
+            pts.setflags(write=False)
+            w.setflags(write=False)
+        self._kind, self._points, self._weights, self._order = kind, pts, w, order
+
+    kind = read_only("_kind", 'The kind: ``"box"``, ``"points"``, ``"mesh_nodes"`` or '
+                              '``"distance"``.')
+    integration_points = read_only("_points", "The given integration points, (M, dim) "
+                                              "(read-only), or None for the box.")
+    integration_weights = read_only("_weights", "Their weights ``V_i E_i``, (M,) (read-only), "
+                                                "or None for the box.")
+    order = read_only("_order", "Gauss points per direction per cell of the box, or None.")
 
     @classmethod
     def box(cls, order=None):
-        """Gauss quadrature over the lattice, ``order`` points per direction per cell (Eq. (34))."""
+        """Gauss quadrature over the lattice, ``order`` points per direction per cell (Eq. (34)).
+
+        Parameters
+        ----------
+        order : int, optional
+            Gauss points per direction per knot-span cell (default ``degree + 1``).
+
+        Returns
+        -------
+        EnergyDomain
+        """
         return cls("box", order=order)
 
     @classmethod
@@ -52,10 +94,12 @@ class EnergyDomain:
             Integration points; those outside the space are ignored.
         weights : (M,) array_like, optional
             Weights ``V_i E_i`` (default 1).
+
+        Returns
+        -------
+        EnergyDomain
         """
-        pts = _check_points(points)
-        w = np.ones(pts.shape[0]) if weights is None else _check_weights(weights, pts.shape[0])
-        return cls("points", pts, w)
+        return cls("points", points, weights)
 
     @classmethod
     def mesh_nodes(cls, points, volumes, p=1.0, v0=None):
@@ -71,13 +115,18 @@ class EnergyDomain:
             Stiffness exponent: 0 uniform, > 0 small cells stiffer (about 1 is robust).
         v0 : float, optional
             Reference volume (default the median); only scales the energy.
+
+        Returns
+        -------
+        EnergyDomain
         """
         pts = _check_points(points)
         vol = _check_weights(volumes, pts.shape[0], name="volumes", positive=True)
-        v0 = float(np.median(vol)) if v0 is None else float(v0)
+        p = _check_real(p, "p")
+        v0 = float(np.median(vol)) if v0 is None else _check_real(v0, "v0")
         if not v0 > 0:
             raise ValueError(f"v0 must be positive, got {v0!r}")
-        return cls("mesh_nodes", pts, vol * (v0 / vol) ** float(p))
+        return cls("mesh_nodes", pts, vol * (v0 / vol) ** p)
 
     @classmethod
     def distance(cls, points, weights, object_points, p=1.0, d0=None):
@@ -96,42 +145,73 @@ class EnergyDomain:
             Stiffness exponent.
         d0 : float, optional
             Reference distance (default the median); only scales the energy.
+
+        Returns
+        -------
+        EnergyDomain
         """
         pts = _check_points(points)
         w = _check_weights(weights, pts.shape[0])
         obj = _check_points(object_points, name="object_points")
         if obj.shape[1] != pts.shape[1]:
             raise ValueError("object_points must have the same dimension as points")
+        p = _check_real(p, "p")
         d, _ = cKDTree(obj).query(pts)
         d = np.maximum(d, 1e-3 * max(d.max(), np.finfo(float).tiny))
-        d0 = float(np.median(d)) if d0 is None else float(d0)
+        d0 = float(np.median(d)) if d0 is None else _check_real(d0, "d0")
         if not d0 > 0:
             raise ValueError(f"d0 must be positive, got {d0!r}")
-        return cls("distance", pts, w * (d0 / d) ** float(p))
+        return cls("distance", pts, w * (d0 / d) ** p)
 
     def integration(self, space):
-        """Return ``(params, weights)`` of the integration points inside ``space``."""
-        if self.kind == "box":
-            if not hasattr(space, "quadrature"):
-                raise ValueError("energy 'box' needs a lattice; use EnergyDomain.points instead")
-            return space.quadrature(self.order)
-        if self.points.shape[1] != space.dim:
+        """Integration points and weights of the energy inside ``space``.
+
+        Parameters
+        ----------
+        space : Space
+            The deformation space (:class:`omffd.Lattice` or :class:`omffd.RBFSpace`).
+
+        Returns
+        -------
+        params : (M, dim) ndarray
+            The points in the space's coordinates (:meth:`omffd.space.Space.locate`).
+        weights : (M,) ndarray
+            Their weights; points outside the space are left out.
+        """
+        if not isinstance(space, Space):
+            raise TypeError(f"space must be an omffd Space (Lattice or RBFSpace), got "
+                            f"{type(space).__name__}")
+        if self._kind == "box":
+            return space.quadrature(self._order)
+        if self._points.shape[1] != space.dim:
             raise ValueError(
-                f"energy points have dimension {self.points.shape[1]}, the space {space.dim}"
+                f"energy points have dimension {self._points.shape[1]}, the space {space.dim}"
             )
-        _, params, inside = space.locate(self.points, outside="fixed")
+        _, params, inside = space.locate(self._points, outside="fixed")
         if not np.any(inside):
             raise ValueError("no energy integration point lies inside the space")
-        return params[inside], self.weights[inside]
+        return params[inside], self._weights[inside]
 
     def __repr__(self):
         """Return a short description."""
-        n = "" if self.points is None else f", {self.points.shape[0]} points"
-        return f"EnergyDomain({self.kind!r}{n})"
+        n = "" if self._points is None else f", {self._points.shape[0]} points"
+        return f"EnergyDomain({self._kind!r}{n})"
+
+
+def _check_real(value, name):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    if not np.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return float(value)
 
 
 def _check_points(points, name="points"):
-    pts = np.array(points, dtype=float)
+    try:
+        pts = np.array(points, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a numeric (M, 2) or (M, 3) array, got "
+                        f"{type(points).__name__}") from None
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
         raise ValueError(f"{name} must have shape (M, 2) or (M, 3), got {np.shape(points)}")
     if not np.all(np.isfinite(pts)):
@@ -140,7 +220,10 @@ def _check_points(points, name="points"):
 
 
 def _check_weights(weights, m, name="weights", positive=False):
-    w = np.array(weights, dtype=float)
+    try:
+        w = np.array(weights, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {m} numbers, got {type(weights).__name__}") from None
     if w.shape != (m,):
         raise ValueError(f"{name} must have shape ({m},), got {w.shape}")
     if not np.all(np.isfinite(w)) or np.any(w < 0) or (positive and np.any(w == 0)):

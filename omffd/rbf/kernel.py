@@ -32,6 +32,8 @@ Examples
 0.2
 """
 
+import numbers
+
 import numpy as np
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
@@ -135,6 +137,8 @@ def support_fraction(value=SUPPORT_VALUE):
         ``t* = alpha d``: a centre whose second-nearest centre is at distance ``d`` gets the
         support radius ``R = 1 / alpha = d / t*``.
     """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"value must be a real number in (0, 1), got {value!r}")
     value = float(value)
     if not 0.0 < value < 1.0:
         raise ValueError(f"value must be in (0, 1), got {value!r}")
@@ -162,7 +166,7 @@ def support_radii(centres, value=SUPPORT_VALUE, rule="centre"):
     (n,) ndarray
         Support radii.
     """
-    if rule not in _RULES:
+    if not isinstance(rule, str) or rule not in _RULES:
         raise ValueError(f"support must be one of {_RULES}, got {rule!r}")
     c = np.asarray(centres, dtype=float)
     if c.ndim != 2 or c.shape[0] < 3:

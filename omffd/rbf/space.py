@@ -33,6 +33,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.spatial import cKDTree
 
+from omffd._properties import read_only
 from omffd.rbf.evaluation import kernel_rows
 from omffd.rbf.kernel import (
     SUPPORT_VALUE,
@@ -40,20 +41,24 @@ from omffd.rbf.kernel import (
     wendland_c2,
     wendland_c2_derivative_over_t,
 )
+from omffd.space import Space, check_points
 
 __all__ = ["RBFSpace"]
 
 _OUTSIDE = ("fixed", "error")
+_SUPPORTS = ("centre", "global")
 _RESIDUAL_TOL = 1e-8
 
 
-class RBFSpace:
+class RBFSpace(Space):
     """A set of RBF centres that embeds points and gives their blending ``b_rbf = A H``.
 
-    It offers the same interface as :class:`omffd.Lattice` where the manipulation layer needs
-    it (``embed``, ``locate``, ``control_points``, ``n``, ``dim``, ``size``), plus
-    :meth:`gradient_grams` for the elastic energy over mesh nodes (Eq. (36)), so that
-    :class:`omffd.DirectManipulation` and :class:`omffd.EnergyDomain` work on it unchanged.
+    It implements the deformation-space interface :class:`omffd.space.Space`, like
+    :class:`omffd.Lattice`: :meth:`embed`, :meth:`locate`, :meth:`gradient_grams` (the elastic
+    energy over mesh nodes, Eq. (36)), so that :class:`omffd.DirectManipulation` and
+    :class:`omffd.EnergyDomain` work on it unchanged. It has no lattice faces and no box:
+    :meth:`border_indices` (``freeze=``) and :meth:`quadrature` (``energy="box"``) raise a
+    ``ValueError`` that says what to use instead.
 
     Parameters
     ----------
@@ -82,6 +87,10 @@ class RBFSpace:
         ``gamma`` (constant, then ``x_1 .. x_dim``) if ``polynomial`` else 0 (read-only).
     polynomial : bool
         Whether the polynomial term is on.
+    support : str
+        ``"centre"``, ``"global"`` or ``"radius"`` (given directly).
+
+    All of them are read-only properties.
 
     Examples
     --------
@@ -95,7 +104,11 @@ class RBFSpace:
 
     def __init__(self, centres, *, support="centre", radius=None, polynomial=True,
                  value=SUPPORT_VALUE):
-        c = np.array(centres, dtype=float)
+        try:
+            c = np.array(centres, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"centres must be a numeric (n, 2) or (n, 3) array, got "
+                            f"{type(centres).__name__}") from None
         if c.ndim != 2 or c.shape[1] not in (2, 3) or c.shape[0] < 1:
             raise ValueError(f"centres must have shape (n, 2) or (n, 3) with n >= 1, got "
                              f"{np.shape(centres)}")
@@ -104,21 +117,35 @@ class RBFSpace:
             raise ValueError(f"centres must be finite; centres {bad[:10].tolist()} are not")
         if not isinstance(polynomial, (bool, np.bool_)):
             raise TypeError(f"polynomial must be a bool, got {type(polynomial).__name__}")
-        self.polynomial = bool(polynomial)
-        self.n, self.dim = c.shape
-        self.n_poly = self.dim + 1 if self.polynomial else 0
+        if not isinstance(support, str) or support not in _SUPPORTS:
+            raise ValueError(f"support must be one of {_SUPPORTS}, got {support!r}")
+        self._polynomial = bool(polynomial)
+        self._n, self._dim = c.shape
+        self._n_poly = self._dim + 1 if self._polynomial else 0
         c.setflags(write=False)
-        self.control_points = c
+        self._cp = c
         lo, hi = c.min(axis=0), c.max(axis=0)
-        self.size = float(np.linalg.norm(hi - lo))
+        self._size = float(np.linalg.norm(hi - lo))
         self._check_distinct()
-        if self.polynomial:
+        if self._polynomial:
             self._check_polynomial()
-        self.radius = self._radii(support, radius, value)
-        self.radius.setflags(write=False)
-        self.support = "radius" if radius is not None else support
-        self.H = self._solve_h()
-        self.H.setflags(write=False)
+        self._radius = self._radii(support, radius, value)
+        self._radius.setflags(write=False)
+        self._support = "radius" if radius is not None else support
+        self._h = self._solve_h()
+        self._h.setflags(write=False)
+
+    control_points = read_only("_cp", "The centres, (n, dim) (read-only ndarray).")
+    n = read_only("_n", "Number of centres.")
+    dim = read_only("_dim", "Spatial dimension, 2 or 3.")
+    size = read_only("_size", "Diameter of the centres' bounding box (a length scale).")
+    polynomial = read_only("_polynomial", "Whether the linear polynomial term is on.")
+    n_poly = read_only("_n_poly", "Rows of ``gamma`` in :attr:`H`: ``dim + 1`` with the "
+                                  "polynomial term, else 0.")
+    radius = read_only("_radius", "Support radius of each centre, (n,) (read-only ndarray).")
+    support = read_only("_support", 'The support rule: ``"centre"``, ``"global"`` or '
+                                    '``"radius"``.')
+    H = read_only("_h", "Eq. (13): ``(gamma; beta) = H dP``, (n_poly + n, n) (read-only).")
 
     # ------------------------------------------------------------------ set-up
     def _check_distinct(self):
@@ -145,7 +172,13 @@ class RBFSpace:
     def _radii(self, support, radius, value):
         if radius is None:
             return support_radii(self.control_points, value, support)
-        r = np.array(radius, dtype=float)
+        if isinstance(radius, (bool, np.bool_, str, bytes)):
+            raise TypeError(f"radius must be a float or {self.n} floats, got {radius!r}")
+        try:
+            r = np.array(radius, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"radius must be a float or {self.n} floats, got {radius!r}"
+                            ) from None
         if r.ndim == 0:
             r = np.full(self.n, float(r))
         if r.shape != (self.n,):
@@ -181,15 +214,6 @@ class RBFSpace:
         return h
 
     # ------------------------------------------------------------------ points
-    def _check_points(self, points, name="points"):
-        pts = np.array(points, dtype=float)
-        if pts.ndim != 2 or pts.shape[1] != self.dim:
-            raise ValueError(f"{name} must have shape (N, {self.dim}), got {np.shape(points)}")
-        if not np.all(np.isfinite(pts)):
-            bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))[:10]
-            raise ValueError(f"{name} must be finite; points {bad.tolist()} are not")
-        return pts
-
     def kernel(self, points, grad=False):
         """Sparse kernel rows ``phi_j(x_i)`` (and gradients) at points, in bin order.
 
@@ -221,7 +245,7 @@ class RBFSpace:
         return inside
 
     def _check_outside(self, outside):
-        if outside not in _OUTSIDE:
+        if not isinstance(outside, str) or outside not in _OUTSIDE:
             raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
 
     def locate(self, points, outside="fixed"):
@@ -245,7 +269,7 @@ class RBFSpace:
             Points within the support of at least one centre (all with the polynomial term).
         """
         self._check_outside(outside)
-        pts = self._check_points(points)
+        pts = check_points(points, self.dim)
         rows = None if self.polynomial else self.kernel(pts)
         return pts, pts.copy(), self._inside(pts.shape[0], rows, outside)
 
@@ -266,7 +290,7 @@ class RBFSpace:
         from omffd.rbf.embedding import RBFEmbedding
 
         self._check_outside(outside)
-        pts = self._check_points(points)
+        pts = check_points(points, self.dim)
         rows = self.kernel(pts)
         inside = self._inside(pts.shape[0], rows, outside)
         return RBFEmbedding(self, pts, inside, rows)
@@ -290,18 +314,8 @@ class RBFSpace:
         a = self.H @ dP
         return a[: self.n_poly], a[self.n_poly :]
 
-    def check_dp(self, dP):
-        """Return ``dP`` as a float array of shape (n, dim), or raise ValueError."""
-        dP = np.asarray(dP, dtype=float)
-        if dP.shape != (self.n, self.dim):
-            raise ValueError(f"dP must have shape (n, dim) = {(self.n, self.dim)}, got "
-                             f"{dP.shape}")
-        if not np.all(np.isfinite(dP)):
-            raise ValueError("dP must be finite")
-        return dP
-
     # ------------------------------------------------------------------ energy
-    def gradient_grams(self, params, weights):
+    def gradient_grams(self, params, weights, method="auto"):
         """Weighted Gram of the blending gradients over integration points (Eqs. (36), (39)).
 
         With ``d b / d x_k = (d A / d x_k) H = D_k H_beta + 1 h_k`` (``D_k`` the sparse kernel
@@ -318,6 +332,8 @@ class RBFSpace:
             Integration points (physical coordinates, as from :meth:`locate`).
         weights : (M,) array_like
             Non-negative weights ``V_i E_i``.
+        method : {"auto"}
+            The one assembly method of an RBF space (sparse kernel gradients).
 
         Yields
         ------
@@ -326,7 +342,10 @@ class RBFSpace:
         gram : (n, dim, n, dim) ndarray
             ``gram[a, k, b, l] = sum_i w_i d b_a / d x_k  d b_b / d x_l``.
         """
-        pts = self._check_points(params, name="params")
+        if method != "auto":
+            raise ValueError(f"method must be 'auto' for RBF centres, got {method!r} ('moments' "
+                             "and 'direct' are lattice assembly methods)")
+        pts = check_points(params, self.dim, name="params")
         w = np.asarray(weights, dtype=float)
         if w.shape != (pts.shape[0],):
             raise ValueError(f"weights must have shape ({pts.shape[0]},), got {w.shape}")
@@ -350,6 +369,38 @@ class RBFSpace:
                 if j != k:
                     gram[:, j, :, k] = blk.T
         yield np.arange(n), gram
+
+    def quadrature(self, order=None):
+        """Not available: RBF centres have no box to integrate over (raises ValueError).
+
+        Parameters
+        ----------
+        order : int, optional
+            Ignored.
+
+        Returns
+        -------
+        None
+            Never returns.
+        """
+        raise ValueError("energy 'box' needs a lattice: RBF centres have no box to integrate "
+                         "over; use EnergyDomain.points or EnergyDomain.mesh_nodes (Eq. (36))")
+
+    def border_indices(self, faces="all"):
+        """Not available: RBF centres have no lattice faces (raises ValueError).
+
+        Parameters
+        ----------
+        faces : str or sequence of str
+            Ignored.
+
+        Returns
+        -------
+        None
+            Never returns.
+        """
+        raise ValueError(f"freeze needs a lattice (faces {faces!r}): RBF centres have no faces; "
+                         "use fixed= with centre indices")
 
     def __repr__(self):
         """Return a short description."""

@@ -4,6 +4,7 @@ documented error -- never a crash, a hang or a silently wrong answer."""
 import re
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
@@ -14,7 +15,7 @@ DOCUMENTED = re.compile(
         "coincide", "lie outside", "redundant or conflicting", "singular", "ill-conditioned",
         "must be finite", "has no support", "cannot move", "inverted or degenerate",
         "degenerate lattice", "must have shape", "at least", "too ill-conditioned",
-        "no control point is free", "no pilot can move",
+        "no control point is free", "no pilot can move", "overflows",
     ])
 )
 SETTINGS = settings(max_examples=60, deadline=None,
@@ -52,12 +53,13 @@ def test_lattice_construction_and_round_trip(spec):
         return
     u = np.random.default_rng(0).random((40, lat.dim))
     emb = lat.embed(lat.evaluate(u))
-    ok = emb.inside
-    # points of a valid lattice are found again; none is silently put elsewhere
-    assert ok.mean() > 0.9
-    np.testing.assert_allclose(emb.params[ok], u[ok], atol=1e-9)
+    # every point of a valid (non-inverted) lattice is found again, at its own parameters,
+    # even where the map's polynomial extension folds back over the lattice
+    assert emb.n_outside == 0
+    np.testing.assert_allclose(emb.params, u, atol=1e-9)
 
 
+@pytest.mark.filterwarnings("ignore::omffd.manipulation.conditioning.ConditioningWarning")
 @given(lattices(), st.integers(1, 8), st.integers(0, 2**16), st.booleans(),
        st.sampled_from(["physics", "linear"]), st.sampled_from([0.0, 1e-12, 0.3]),
        st.sampled_from([False, False, False, True]))
@@ -107,13 +109,12 @@ def test_arbitrary_displacements_are_solved_or_rejected(values):
         dP = dm.solve(dX)
     except ValueError as err:
         assert DOCUMENTED.search(str(err)), err
-        assert not np.all(np.isfinite(dX)) or np.abs(dX).max() > 1e300
+        # only non-finite input, or gigantic finite input that overflows, is rejected
+        assert not np.all(np.isfinite(dX)) or (
+            "overflows" in str(err) and np.abs(dX).max() > 1e300)
         return
-    scale = np.abs(dX).max()
-    if np.all(np.isfinite(dP)):
-        assert dm.pilot_rmse(dX, dP) <= 1e-9 * scale + 1e-300
-    else:  # only overflow of gigantic finite inputs may give non-finite output
-        assert scale > 1e300
+    assert np.all(np.isfinite(dP))  # never a silent inf or nan
+    assert dm.pilot_rmse(dX, dP) <= 1e-9 * np.abs(dX).max() + 1e-300
 
 
 @given(st.lists(st.lists(floats, min_size=3, max_size=3), min_size=1, max_size=20))

@@ -1,0 +1,236 @@
+"""Blending gradients of a lattice and their weighted Grams, cell by cell (Eqs. (25), (39)).
+
+The physics-based energy needs ``G[a, k, b, l] = sum_i w_i g_ak(x_i) g_bl(x_i)`` with
+``g_ak = d b_a / d x_k`` over integration points. Inside a knot-span cell the same ``m``
+control points are nonzero, so ``G`` is assembled as one ``(m, dim, m, dim)`` block per cell.
+Two exact ways are used:
+
+- on an affine (box) lattice every blending function is, inside a cell, a polynomial of the
+  local coordinates, so ``G`` is a contraction of its Bernstein coefficients with the
+  weighted Bernstein *moments* ``sum_i w_i B_a(tau_s) B_b(tau_t) B_c(tau_u)`` (degree 2p) of
+  the points of the cell; the cost per point is one row of moments, which makes Eq. (39) over
+  millions of mesh nodes cheap, and the Bernstein form keeps it free of cancellation;
+- otherwise (curvilinear lattices, high degrees) the physical gradients of the points of a
+  cell are formed and ``G = X^T diag(w) X`` is one dense matrix product.
+
+The energy is that of the undamped lattice: the damping (Eq. (35)) only fades the
+displacement of embedded points towards the border.
+"""
+
+import numpy as np
+from scipy.special import comb
+
+from omffd._parallel import parallel
+from omffd.lattice.evaluation import tensor_functions
+
+__all__ = ["damped_shape_functions", "lattice_gradient_grams"]
+
+_CHUNK = 16384
+_MOMENT_MAX_DEGREE = 5
+_METHODS = ("auto", "moments", "direct")
+
+
+def damped_shape_functions(lattice, params, grad=True, physical=True, index=True, damped=True):
+    """Damped blending functions nonzero at ``params`` and their gradients (Eqs. (25), (35)).
+
+    Parameters
+    ----------
+    lattice : Lattice
+        The lattice.
+    params : (N, dim) ndarray
+        Parametric coordinates.
+    grad : bool
+        Also return gradients.
+    physical : bool
+        Gradients with respect to physical coordinates, ``db/dx = db/dU (dx/dU)^-1``
+        (Eq. (25)); otherwise with respect to ``U``.
+    index : bool
+        Also return the global indices.
+    damped : bool
+        Apply the lattice's damping ``omega`` (Eq. (35)), with the product rule.
+
+    Returns
+    -------
+    idx : (N, m) int ndarray or None
+    values : (N, m) ndarray
+    grads : (N, m, dim) ndarray or None
+    """
+    idx, vals, grads = tensor_functions(lattice, params, grad, index)
+    if lattice.damping is not None and damped:
+        omega, domega = lattice.damping(params)
+        if grad:
+            grads = grads * omega[:, None, None] + vals[:, :, None] * domega[:, None, :]
+        vals = vals * omega[:, None]
+    if grad and physical:
+        if lattice.is_affine:
+            grads = grads @ np.linalg.inv(lattice.affine_map[0])
+        else:
+            jinv = np.linalg.inv(lattice.jacobian(params))
+            grads = np.einsum("nmd,ndk->nmk", grads, jinv)
+    return idx, vals, grads
+
+
+def _direct_grams(lattice, params, weights, order, starts):
+    """Yield (group, gram) from the physical gradients at the points (any lattice)."""
+    for g in range(starts.size - 1):
+        rows = order[starts[g] : starts[g + 1]]
+        gram = 0.0
+        for s in range(0, rows.size, _CHUNK):
+            sub = rows[s : s + _CHUNK]
+            _, _, grads = lattice.shape_functions(params[sub], grad=True, index=False,
+                                                damped=False)
+            x = grads.reshape(sub.size, -1)
+            gram = gram + (x * weights[sub, None]).T @ x
+        m = grads.shape[1]
+        yield g, gram.reshape(m, lattice.dim, m, lattice.dim)
+
+
+def _to_bernstein(coef):
+    """Bernstein coefficients (degree ``p``) of polynomials given by power coefficients.
+
+    ``b_j = sum_{k <= j} C(j, k) / C(p, k) c_k`` for each row of ``coef`` (w, p + 1).
+    """
+    p = coef.shape[1] - 1
+    j = np.arange(p + 1)[:, None]
+    k = np.arange(p + 1)[None, :]
+    conv = np.where(k <= j, comb(j, k) / comb(p, k), 0.0)
+    return coef @ conv.T
+
+
+def _bernstein_values(tau, degree):
+    """Bernstein polynomials of ``degree`` at ``tau``, shape (M, degree + 1)."""
+    up = np.empty((tau.size, degree + 1))
+    down = np.empty((tau.size, degree + 1))
+    up[:, 0] = 1.0
+    down[:, degree] = 1.0
+    rest = 1.0 - tau
+    for k in range(1, degree + 1):
+        np.multiply(up[:, k - 1], tau, out=up[:, k])
+        np.multiply(down[:, degree - k + 1], rest, out=down[:, degree - k])
+    up *= down
+    up *= comb(degree, np.arange(degree + 1))
+    return up
+
+
+def _product_table(b1, b2):
+    """``S[a, b, m]``: Bernstein coefficients (degree 2p) of the products of two rows sets.
+
+    Uses ``B_i^p B_j^p = C(p, i) C(p, j) / C(2p, i + j) B_{i+j}^{2p}``: products of
+    non-negative coefficient sets stay non-negative, so the contraction with the Bernstein
+    moments has no cancellation.
+    """
+    p = b1.shape[1] - 1
+    out = np.zeros((b1.shape[0], b2.shape[0], 2 * p + 1))
+    for i in range(p + 1):
+        a = comb(p, i) * comb(p, np.arange(p + 1)) / comb(2 * p, i + np.arange(p + 1))
+        out[:, :, i : i + p + 1] += b1[:, i, None, None] * (b2 * a)[None, :, :]
+    return out
+
+
+def _moment_grams(lattice, params, weights, order, starts, first):
+    """Yield (group, gram) by Bernstein moments of the points (affine lattices, exact)."""
+    dim = lattice.dim
+    tables = []
+    for b in lattice.bases:
+        vals, ders, lo, width = b.span_tables()
+        ders = np.concatenate([ders, np.zeros(ders.shape[:2] + (1,))], axis=2)
+        tables.append((np.stack([_to_bernstein(v) for v in vals]),
+                       np.stack([_to_bernstein(d) for d in ders]), lo, width))
+    ainv = np.linalg.inv(lattice.affine_map[0])  # dU/dx
+    diagonal = np.count_nonzero(ainv - np.diag(np.diag(ainv))) == 0
+    cache = {}
+    par = params[order]  # sorted by cell: each group is a contiguous slice
+    wts = weights[order]
+
+    def product(d, span, e1, e2):
+        key = (d, span, e1, e2)
+        if key not in cache:
+            vals, ders = tables[d][0][span], tables[d][1][span]
+            cache[key] = _product_table(ders if e1 else vals, ders if e2 else vals)
+        return cache[key]
+
+    widths = [b.width for b in lattice.bases]
+    m = int(np.prod(widths))
+    moments = [None] * (starts.size - 1)
+
+    def moment(g):
+        sl = slice(starts[g], starts[g + 1])
+        mom = 0.0
+        for c0 in range(sl.start, sl.stop, _CHUNK):
+            sub = slice(c0, min(c0 + _CHUNK, sl.stop))
+            pw = []
+            for d, b in enumerate(lattice.bases):
+                span = first[g, d]
+                tau = (par[sub, d] - tables[d][2][span]) / tables[d][3][span]
+                pw.append(_bernstein_values(tau, 2 * b.degree))
+            pw[0] *= wts[sub, None]
+            if dim == 2:
+                mom = mom + pw[0].T @ pw[1]
+            else:
+                left = (pw[0][:, :, None] * pw[1][:, None, :]).reshape(pw[0].shape[0], -1)
+                mom = mom + (left.T @ pw[2]).reshape(pw[0].shape[1], pw[1].shape[1],
+                                                      pw[2].shape[1])
+        moments[g] = mom
+
+    parallel(moment, range(starts.size - 1))  # the per-point work, on two threads
+    for g in range(starts.size - 1):
+        mom = moments[g]
+        gpar = np.empty((m, dim, m, dim))
+        for gam in range(dim):
+            for dlt in range(dim):
+                s = [product(d, first[g, d], d == gam, d == dlt) for d in range(dim)]
+                if dim == 2:
+                    t = np.tensordot(mom, s[1], axes=([1], [2]))  # (x, b, q)
+                    t = np.tensordot(t, s[0], axes=([0], [2]))  # (b, q, a, p)
+                    blk = t.transpose(2, 0, 3, 1)
+                else:
+                    t = np.tensordot(mom, s[2], axes=([2], [2]))  # (x, y, c, r)
+                    t = np.tensordot(t, s[1], axes=([1], [2]))  # (x, c, r, b, q)
+                    t = np.tensordot(t, s[0], axes=([0], [2]))  # (c, r, b, q, a, p)
+                    blk = t.transpose(4, 2, 0, 5, 3, 1)
+                gpar[:, gam, :, dlt] = blk.reshape(m, m)
+        if diagonal:
+            scale = np.diag(ainv)
+            yield g, gpar * scale[None, :, None, None] * scale[None, None, None, :]
+        else:
+            tmp = np.tensordot(gpar, ainv, axes=([3], [0]))  # (a, d, b, l)
+            yield g, np.tensordot(tmp, ainv, axes=([1], [0])).transpose(0, 3, 1, 2)
+
+
+def _moments_apply(lattice):
+    return lattice.is_affine and all(b.degree <= _MOMENT_MAX_DEGREE for b in lattice.bases)
+
+
+def lattice_gradient_grams(lattice, params, weights, method="auto"):
+    """Yield the Gram blocks of a lattice's physical blending gradients, one per cell.
+
+    Parameters
+    ----------
+    lattice : Lattice
+        The lattice.
+    params : (M, dim) ndarray
+        Parametric integration points in [0, 1].
+    weights : (M,) ndarray
+        Non-negative weights ``V_i E_i``.
+    method : {"auto", "moments", "direct"}
+        ``"moments"`` (affine lattices of degree <= 5 only) or ``"direct"``; both are exact,
+        ``"auto"`` takes the first that applies.
+
+    Yields
+    ------
+    columns : (m,) int ndarray
+        The cell's control points.
+    gram : (m, dim, m, dim) ndarray
+        ``sum_i w_i d b_a / d x_k  d b_b / d x_l`` over the cell's points.
+    """
+    if not isinstance(method, str) or method not in _METHODS:
+        raise ValueError(f"method must be 'auto', 'moments' or 'direct', got {method!r}")
+    if method == "moments" and not _moments_apply(lattice):
+        raise ValueError("method 'moments' needs an affine lattice of degree <= 5")
+    order, starts, first = lattice.cell_groups(params)
+    use_moments = method == "moments" or (method == "auto" and _moments_apply(lattice))
+    grams = (_moment_grams(lattice, params, weights, order, starts, first) if use_moments
+             else _direct_grams(lattice, params, weights, order, starts))
+    cols = lattice.cell_columns(first) if first.shape[0] else np.zeros((0, 1), dtype=np.intp)
+    for g, gram in grams:
+        yield cols[g], gram

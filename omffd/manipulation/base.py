@@ -1,0 +1,131 @@
+"""The interface of a manipulation: pilot displacements to control point displacements.
+
+:class:`omffd.DirectManipulation` (linear and physics-based, Eqs. (18), (32)) and
+:class:`omffd.manipulation.CorotationalManipulation` (large rotations) derive from
+:class:`Manipulation`, and the OpenMDAO components (:class:`omffd.om.PilotToLatticeComp`,
+:class:`omffd.om.FFDGroup`) work on any of them through these members only.
+"""
+
+import abc
+
+import numpy as np
+
+__all__ = ["Manipulation"]
+
+
+class Manipulation(abc.ABC):
+    """Control point displacements ``dP`` (n, dim) from pilot displacements ``dX`` (q, dim).
+
+    Subclasses set, in their constructor, the read-only members below and implement
+    :meth:`solve` and :meth:`jacobian`; :meth:`pilot_rmse` is shared.
+    """
+
+    @property
+    @abc.abstractmethod
+    def space(self):
+        """The deformation space (:class:`omffd.space.Space`)."""
+
+    @property
+    @abc.abstractmethod
+    def pilots(self):
+        """The pilot points, (q, dim) (read-only)."""
+
+    @property
+    @abc.abstractmethod
+    def pilot_mask(self):
+        """Which pilot components are prescribed, (q, dim) bool (read-only)."""
+
+    @property
+    @abc.abstractmethod
+    def pilot_embedding(self):
+        """The pilots embedded in the space (:class:`omffd.space.SpaceEmbedding`)."""
+
+    @property
+    @abc.abstractmethod
+    def is_linear(self):
+        """Whether :meth:`solve` is linear (affine) in ``dX``."""
+
+    @property
+    @abc.abstractmethod
+    def operator(self):
+        """``d(dP.ravel()) / d(dX.ravel())`` at ``dX = 0``, (n*dim, q*dim) (read-only)."""
+
+    @abc.abstractmethod
+    def solve(self, dX, dV=None):
+        """Control point displacements for pilot displacements ``dX``.
+
+        Parameters
+        ----------
+        dX : (q, dim) array_like
+            Pilot displacements.
+        dV : (k,) array_like, optional
+            Right-hand sides of the linear constraints.
+
+        Returns
+        -------
+        (n, dim) ndarray
+        """
+
+    @abc.abstractmethod
+    def jacobian(self, dX, dV=None):
+        """Exact ``d(dP.ravel()) / d(dX.ravel())`` at ``dX``.
+
+        Parameters
+        ----------
+        dX : (q, dim) array_like
+            Pilot displacements.
+        dV : (k,) array_like, optional
+            Right-hand sides of the linear constraints.
+
+        Returns
+        -------
+        (n*dim, q*dim) ndarray
+        """
+
+    @property
+    def q(self):
+        """Number of pilots."""
+        return self.pilots.shape[0]
+
+    @property
+    def dim(self):
+        """Spatial dimension."""
+        return self.space.dim
+
+    @property
+    def n(self):
+        """Number of control points."""
+        return self.space.n
+
+    @property
+    def ndof(self):
+        """Number of control point degrees of freedom, ``n * dim``."""
+        return self.space.n * self.space.dim
+
+    def pilot_rmse(self, dX, dP):
+        """Root-mean-square error of the prescribed pilot displacements achieved by ``dP``.
+
+        Parameters
+        ----------
+        dX : (q, dim) array_like
+            The pilot displacements asked for.
+        dP : (n, dim) array_like
+            A control point displacement.
+
+        Returns
+        -------
+        float
+            ``sqrt(mean((b dP - dX)^2))`` over the prescribed components (``pilot_mask``),
+            computed without overflow.
+        """
+        sel = self.pilot_mask.ravel()
+        got = self.pilot_embedding.displacement(dP).ravel()[sel]
+        want = np.asarray(dX, dtype=float)
+        if want.shape != (self.q, self.dim):
+            raise ValueError(f"dX must have shape (q, dim) = {(self.q, self.dim)}, got "
+                             f"{want.shape}")
+        diff = got - want.ravel()[sel]
+        scale = np.abs(diff).max()
+        if not scale > 0:
+            return float(scale)
+        return float(scale * np.sqrt(np.mean((diff / scale) ** 2)))

@@ -1,0 +1,116 @@
+"""Warnings for ill-conditioned direct manipulations, and the overflow check of a solve.
+
+Pilots very close together and pulled in different directions, or a pilot where the damping
+almost vanishes, make the direct manipulation ill-conditioned: the pilots are still met
+exactly, but the lattice moves far more than the pilots do (1e-6 apart and pulled 0.01 in
+opposite directions, control points move by 6e3). That is never silent:
+
+- at set-up, :func:`check_gain` warns (:class:`ConditioningWarning`) when a unit pilot
+  displacement moves control points by more than :data:`GAIN_LIMIT`, naming the pilots;
+- at each solve, :func:`check_amplification` warns once per manipulation when the lattice
+  displacement exceeds :data:`AMPLIFICATION_LIMIT` times the largest pilot displacement;
+- :func:`check_finite` turns an overflow into a ``ValueError`` instead of numpy
+  ``RuntimeWarning`` s and infinite displacements.
+"""
+
+import warnings
+
+import numpy as np
+
+__all__ = ["AMPLIFICATION_LIMIT", "GAIN_LIMIT", "ConditioningWarning", "check_amplification",
+           "check_finite", "check_gain"]
+
+GAIN_LIMIT = 1e3
+AMPLIFICATION_LIMIT = 1e3
+
+
+class ConditioningWarning(UserWarning):
+    """The direct manipulation moves the lattice far more than the pilots."""
+
+
+def _pilot_list(pilots):
+    pilots = sorted(set(int(p) for p in pilots))
+    shown = ", ".join(str(p) for p in pilots[:10])
+    more = f" and {len(pilots) - 10} more" if len(pilots) > 10 else ""
+    return ("pilot " if len(pilots) == 1 else "pilots ") + shown + more
+
+
+def check_gain(columns, pilot_of_column, stacklevel=3):
+    """Warn if a unit pilot displacement moves control points by more than ``GAIN_LIMIT``.
+
+    Parameters
+    ----------
+    columns : (n_free, p) ndarray
+        Response of the free dofs to a unit displacement of each prescribed pilot component.
+    pilot_of_column : (p,) int ndarray
+        The pilot of each column.
+    stacklevel : int
+        Passed to :func:`warnings.warn`.
+
+    Returns
+    -------
+    float
+        The largest gain, ``max |columns|``.
+    """
+    gains = np.abs(columns).max(axis=0) if columns.size else np.zeros(0)
+    gain = float(gains.max()) if gains.size else 0.0
+    if gain > GAIN_LIMIT:
+        worst = pilot_of_column[gains > GAIN_LIMIT]
+        warnings.warn(
+            f"the direct manipulation is ill-conditioned: a unit displacement of "
+            f"{_pilot_list(worst)} moves control points by up to {gain:.1e} (pilots too close "
+            "together, nearly redundant with the other pilots and constraints, or where the "
+            "damping almost vanishes); the pilots are met, but the lattice may fold",
+            ConditioningWarning, stacklevel=stacklevel)
+    return gain
+
+
+def check_amplification(columns, pilot_of_column, values, dP, stacklevel=3):
+    """Warn if ``dP`` is more than ``AMPLIFICATION_LIMIT`` times the pilot displacements.
+
+    Parameters
+    ----------
+    columns : (n_free, p) ndarray
+        Response of the free dofs to each prescribed pilot component (to name the pilots
+        responsible).
+    pilot_of_column : (p,) int ndarray
+        The pilot of each column.
+    values : (p,) ndarray
+        The prescribed pilot displacement components.
+    dP : ndarray
+        The lattice displacement.
+    stacklevel : int
+        Passed to :func:`warnings.warn`.
+
+    Returns
+    -------
+    bool
+        Whether it warned.
+    """
+    big_x = float(np.abs(values).max()) if values.size else 0.0
+    big_p = float(np.abs(dP).max()) if dP.size else 0.0
+    if not (big_x > 0 and big_p > AMPLIFICATION_LIMIT * big_x):
+        return False
+    share = np.abs(columns * values[None, :]).max(axis=0)
+    worst = pilot_of_column[share >= 0.1 * share.max()]
+    warnings.warn(
+        f"the lattice displacement (up to {big_p:.1e}) is {big_p / big_x:.1e} times the largest "
+        f"pilot displacement ({big_x:.1e}), mostly through {_pilot_list(worst)}: pilots close "
+        "together pulled apart, or a pilot where the damping almost vanishes",
+        ConditioningWarning, stacklevel=stacklevel)
+    return True
+
+
+def check_finite(dP, dX):
+    """Raise ValueError if a lattice displacement overflowed.
+
+    Parameters
+    ----------
+    dP : ndarray
+        The lattice displacement.
+    dX : ndarray
+        The pilot displacements it came from.
+    """
+    if not np.all(np.isfinite(dP)):
+        raise ValueError(f"the lattice displacement overflows (not finite) for pilot "
+                         f"displacements up to {np.abs(dX).max():.1e}: dX is too large")

@@ -1,0 +1,89 @@
+"""Geometric constraints held exactly by Newton steps on their linearization (Sec. IV.F)."""
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["bordered_system", "hold_geometric"]
+
+_NEWTON_MAX = 60
+_NEWTON_TOL = 1e-12
+
+
+def hold_geometric(solver, geometric, free, expand, u):
+    """Hold geometric constraints by Newton steps on their linearization.
+
+    Each step solves the factorized KKT system bordered by the constraint gradients at the
+    current iterate (a Schur complement of size k). The fixed point satisfies the exact
+    optimality conditions; iterations stop when both the constraint residuals and the step
+    are at rounding level.
+
+    Parameters
+    ----------
+    solver : KKTSolver
+        The factorized system of the energy and the linear rows.
+    geometric : sequence of BoundConstraint
+        The constraints, bound to the space.
+    free : (ndof,) bool ndarray
+        Free dofs.
+    expand : callable
+        Free-dof values -> (n, dim) control point displacements.
+    u : (n_free,) ndarray
+        The solution without the geometric constraints.
+
+    Returns
+    -------
+    u : (n_free,) ndarray
+        The solution holding them.
+    mu : (k,) ndarray
+        Their (scaled) Lagrange multipliers.
+    """
+    z0 = u.copy()
+    c = np.zeros(len(geometric))
+    zeros = np.zeros((solver.n_constraints, len(geometric)))
+    for _ in range(_NEWTON_MAX):
+        dP = expand(u)
+        c = np.array([(g.value(dP) - g.target) / g.scale for g in geometric])
+        grad = np.array([g.gradient(dP)[free] / g.scale for g in geometric])
+        y, _ = solver.solve(grad.T, zeros)
+        mu = np.linalg.solve(grad @ y, grad @ z0 - (grad @ u - c))
+        new = z0 - y @ mu
+        step = np.abs(new - u).max()
+        u = new
+        if np.all(np.abs(c) <= _NEWTON_TOL) and step <= _NEWTON_TOL * max(np.abs(u).max(),
+                                                                          1e-300):
+            return u, mu
+    names = ", ".join(g.name for g in geometric)
+    raise ValueError(f"geometric constraints ({names}) not met after {_NEWTON_MAX} Newton "
+                     f"iterations (scaled residuals {np.abs(c).max():.1e}); the pilot "
+                     "displacements may be too large for them")
+
+
+def bordered_system(hessian, geometric, mu, dP, free):
+    """Hessian of the Lagrangian and the constraint gradients at a solution.
+
+    Parameters
+    ----------
+    hessian : (n_free, n_free) ndarray or sparse matrix
+        Scaled Hessian of the energy.
+    geometric : sequence of BoundConstraint
+        The constraints.
+    mu : (k,) ndarray
+        Their multipliers at the solution.
+    dP : (n, dim) ndarray
+        The solution.
+    free : (ndof,) bool ndarray
+        Free dofs.
+
+    Returns
+    -------
+    hess : (n_free, n_free) ndarray
+        ``H + sum_j mu_j d2g_j`` (the curvature of the constraints included).
+    grad : (k, n_free) ndarray
+        Scaled constraint gradients.
+    """
+    hess = hessian.toarray() if sp.issparse(hessian) else np.array(hessian)
+    grad = []
+    for g, m in zip(geometric, mu):
+        hess += m * g.hessian(dP)[np.ix_(free, free)] / g.scale
+        grad.append(g.gradient(dP)[free] / g.scale)
+    return hess, np.array(grad)
