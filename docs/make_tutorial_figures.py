@@ -39,7 +39,7 @@ dv_mask = np.array([[False, True],      # the design variable is the leading-edg
 prob = om.Problem()
 prob.model.add_subsystem(
     "ffd",
-    FFDGroup(lattice=lattice, pilots=pilots, freeze="all", dv_mask=dv_mask,
+    FFDGroup(space=lattice, pilots=pilots, freeze="all", dv_mask=dv_mask,
              points={"airfoil": foil, "mesh": mesh.reshape(-1, 2)},
              geometry={"area": AreaConstraint(foil)}, normalize_geometry=True),
     promotes=["*"],

@@ -66,7 +66,7 @@ def check_gain(columns, pilot_of_column, stacklevel=3):
 
 
 def check_amplification(columns, pilot_of_column, values, dP, stacklevel=3):
-    """Warn if ``dP`` is more than ``AMPLIFICATION_LIMIT`` times the pilot displacements.
+    """Warn if ``dP`` is more than ``AMPLIFICATION_LIMIT`` times its right-hand side.
 
     Parameters
     ----------
@@ -75,8 +75,9 @@ def check_amplification(columns, pilot_of_column, values, dP, stacklevel=3):
         responsible).
     pilot_of_column : (p,) int ndarray
         The pilot of each column.
-    values : (p,) ndarray
-        The prescribed pilot displacement components.
+    values : (r,) ndarray
+        The right-hand side: prescribed pilot displacement components (the first ``p``),
+        then the linear constraints' values.
     dP : ndarray
         The lattice displacement.
     stacklevel : int
@@ -91,7 +92,9 @@ def check_amplification(columns, pilot_of_column, values, dP, stacklevel=3):
     big_p = float(np.abs(dP).max()) if dP.size else 0.0
     if not (big_x > 0 and big_p > AMPLIFICATION_LIMIT * big_x):
         return False
-    share = np.abs(columns * values[None, :]).max(axis=0)
+    share = np.abs(columns * values[None, : columns.shape[1]]).max(axis=0)
+    if not share.max() > 0:
+        return False  # the linear constraints drive it, not the pilots
     worst = pilot_of_column[share >= 0.1 * share.max()]
     warnings.warn(
         f"the lattice displacement (up to {big_p:.1e}) is {big_p / big_x:.1e} times the largest "

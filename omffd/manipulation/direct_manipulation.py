@@ -145,6 +145,7 @@ class DirectManipulation(Manipulation):
         bmat = self._pilot_embedding.blending.toarray()
         rows, self._pilot_rows, self._lin_dv, self._lin_norm, self._row_names = constraint_rows(
             bmat, self._pilot_mask, linear, self.ndof)
+        self._lin_dv.setflags(write=False)
         return rows
 
     def _assemble_energy(self, stiffness):
@@ -182,6 +183,8 @@ class DirectManipulation(Manipulation):
                                       "(n*dim,) bool (read-only).")
     least_squares = read_only("_least_squares", "Whether the pilots are met in the "
                                                 "least-squares sense.")
+    linear_rhs = read_only("_lin_dv", "Right-hand sides ``dV`` of the linear constraints given "
+                                      "at set-up, (k,) (read-only).")
 
     @property
     def method(self):
@@ -271,8 +274,8 @@ class DirectManipulation(Manipulation):
         dP = self.expand(u)
         if not self._warned:
             npil = self._n_active_pilot_rows
-            self._warned = check_amplification(self._row_op[:, :npil], self._column_pilot,
-                                               r[:npil], dP)
+            self._warned = check_amplification(self._row_op[:, :npil], self._column_pilot, r,
+                                               dP)
         return dP
 
     @property

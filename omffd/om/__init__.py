@@ -4,15 +4,25 @@
 - :class:`LatticeToMeshComp` -- lattice displacements to deformed point sets (Eq. (3)),
   explicit sparse or matrix-free partials;
 - :class:`GeometryConstraintComp` -- area, volume and thickness of the deformed geometry;
-- :class:`FFDGroup` -- the three assembled for an FFD lattice;
-- :class:`RBFGroup` -- the same for RBF centres.
+- :class:`FFDGroup` -- the three assembled, for an FFD lattice or RBF centres (``space=``).
+
+``RBFGroup`` was merged into :class:`FFDGroup`: ``FFDGroup(space=omffd.RBFSpace(...), ...)``.
 """
 
-from omffd.om.ffd_group import FFDGroup
-from omffd.om.geometry_constraint_comp import GeometryConstraintComp
-from omffd.om.lattice_to_mesh_comp import LatticeToMeshComp
-from omffd.om.pilot_to_lattice_comp import PilotToLatticeComp
-from omffd.om.rbf_group import RBFGroup
+from omffd._lazy import lazy_namespace
 
-__all__ = ["FFDGroup", "GeometryConstraintComp", "LatticeToMeshComp", "PilotToLatticeComp",
-           "RBFGroup"]
+__all__, _getattr, __dir__ = lazy_namespace(__name__, {
+    "FFDGroup": "omffd.om.ffd_group",
+    "GeometryConstraintComp": "omffd.om.geometry_constraint_comp",
+    "LatticeToMeshComp": "omffd.om.lattice_to_mesh_comp",
+    "PilotToLatticeComp": "omffd.om.pilot_to_lattice_comp",
+})
+
+
+def __getattr__(name):
+    """Import the public names on first use; say where ``RBFGroup`` went."""
+    if name == "RBFGroup":
+        raise AttributeError("omffd.om.RBFGroup was merged into FFDGroup: use "
+                             "FFDGroup(space=omffd.RBFSpace(centres), ...) (the option "
+                             "'centres' is now 'space')")
+    return _getattr(name)

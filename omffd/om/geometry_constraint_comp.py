@@ -9,6 +9,8 @@ from omffd.manipulation.constraints import (
     VolumeConstraint,
 )
 from omffd.manipulation.constraints.base import GeometricConstraint
+from omffd.om.options import rename_deprecated
+from omffd.space import Space
 
 __all__ = ["GeometryConstraintComp"]
 
@@ -20,7 +22,7 @@ _WHAT = {AreaConstraint: "enclosed area", VolumeConstraint: "enclosed volume",
 class GeometryConstraintComp(om.ExplicitComponent):
     """Geometric quantities of the deformed object as outputs, for a driver to constrain.
 
-    Each entry of ``constraints`` -- an :class:`~omffd.manipulation.constraints.AreaConstraint`
+    Each entry of ``geometry`` -- an :class:`~omffd.manipulation.constraints.AreaConstraint`
     (enclosed area of a closed 2-D curve), a
     :class:`~omffd.manipulation.constraints.VolumeConstraint` (volume of a closed triangulated
     surface) or a :class:`~omffd.manipulation.constraints.ThicknessConstraint` (distance of two
@@ -32,10 +34,13 @@ class GeometryConstraintComp(om.ExplicitComponent):
     Unlike a geometric constraint given to :class:`omffd.DirectManipulation` (held exactly by
     the parameterization), these outputs leave the parameterization linear and let the driver
     treat, e.g., the volume as an inequality. Each constraint's ``target`` is not used here;
-    with ``normalize=True`` the outputs are divided by their values on the undeformed
-    geometry (so ``1.0`` is "unchanged").
+    with ``normalize_geometry=True`` the outputs are divided by their values on the undeformed
+    geometry (so ``1.0`` is "unchanged"). The option names are those of :class:`FFDGroup`
+    (``constraints`` and ``normalize`` are deprecated aliases).
 
-    The engine evaluates in real arithmetic: check the partials with ``method="fd"``.
+    Complex step is supported: the embedding's real products are applied to the real and
+    imaginary parts of ``dP`` separately and the constraint functions are complex-safe, so
+    ``method="cs"`` partials and totals equal the analytic ones.
 
     Notes
     -----
@@ -56,19 +61,33 @@ class GeometryConstraintComp(om.ExplicitComponent):
     >>> from omffd.manipulation.constraints import AreaConstraint
     >>> lat = omffd.Lattice.box([-1, -1], [1, 1], (5, 5))
     >>> comp = GeometryConstraintComp(
-    ...     space=lat, constraints={"area": AreaConstraint([[0, 0], [0.5, 0], [0, 0.5]])})
+    ...     space=lat, geometry={"area": AreaConstraint([[0, 0], [0.5, 0], [0, 0.5]])})
     """
+
+    def __init__(self, **kwargs):
+        rename_deprecated(kwargs, "constraints", "geometry", "GeometryConstraintComp")
+        rename_deprecated(kwargs, "normalize", "normalize_geometry", "GeometryConstraintComp")
+        super().__init__(**kwargs)
 
     def initialize(self):
         """Declare the options."""
         opt = self.options
-        opt.declare("space", recordable=False,
-                    desc="Deformation space (omffd.Lattice or RBF centres)")
-        opt.declare("constraints", recordable=False, types=dict,
+        opt.declare("space", recordable=False, types=Space,
+                    desc="Deformation space (omffd.Lattice or omffd.RBFSpace)")
+        opt.declare("geometry", recordable=False, types=dict,
                     desc="name -> AreaConstraint, VolumeConstraint or ThicknessConstraint; "
                          "one scalar output per name")
-        opt.declare("normalize", default=False, types=bool,
+        opt.declare("normalize_geometry", default=False, types=bool,
                     desc="Divide each output by its value on the undeformed geometry")
+        opt.declare("constraints", recordable=False, default=None, allow_none=True,
+                    deprecation=("the GeometryConstraintComp option 'constraints' is "
+                                 "deprecated; use 'geometry' (as in FFDGroup)", "geometry"),
+                    desc="Deprecated name of 'geometry'")
+        opt.declare("normalize", default=None, allow_none=True,
+                    deprecation=("the GeometryConstraintComp option 'normalize' is deprecated; "
+                                 "use 'normalize_geometry' (as in FFDGroup)",
+                                 "normalize_geometry"),
+                    desc="Deprecated name of 'normalize_geometry'")
         opt.declare("input_name", default="lattice_disp", types=str,
                     desc="Name of the lattice displacement input")
         opt.declare("units", default=None, types=str, allow_none=True,
@@ -79,36 +98,36 @@ class GeometryConstraintComp(om.ExplicitComponent):
         """Bind each constraint to the space (embed its points) and declare the variables."""
         opt = self.options
         space = opt["space"]
-        cons = opt["constraints"]
+        cons = opt["geometry"]
         if not cons:
-            raise ValueError(f"{self.msginfo}: 'constraints' must name at least one constraint")
+            raise ValueError(f"{self.msginfo}: 'geometry' must name at least one constraint")
         self.bound = {}
         for name, con in cons.items():
             if not isinstance(con, GeometricConstraint):
-                raise TypeError(f"{self.msginfo}: constraints[{name!r}] must be an Area-, "
+                raise TypeError(f"{self.msginfo}: geometry[{name!r}] must be an Area-, "
                                 f"Volume- or ThicknessConstraint, got {type(con).__name__}")
             try:
                 self.bound[name] = con.bind(space)
             except ValueError as err:
-                raise ValueError(f"{self.msginfo}: constraints[{name!r}]: {err}") from err
+                raise ValueError(f"{self.msginfo}: geometry[{name!r}]: {err}") from err
         self._n, self._dim = int(space.n), int(space.dim)
         self.add_input(opt["input_name"], val=np.zeros((self._n, self._dim)),
                        units=opt["units"], desc="lattice control point displacements")
         for name, b in self.bound.items():
-            if b.initial == 0 and opt["normalize"]:
-                raise ValueError(f"{self.msginfo}: constraints[{name!r}] is zero on the "
+            if b.initial == 0 and opt["normalize_geometry"]:
+                raise ValueError(f"{self.msginfo}: geometry[{name!r}] is zero on the "
                                  "undeformed geometry and cannot be normalized")
             units = None
             power = _POWER.get(type(b.constraint))
-            if opt["units"] is not None and not opt["normalize"] and power is not None:
+            if opt["units"] is not None and not opt["normalize_geometry"] and power is not None:
                 units = opt["units"] if power == 1 else f"{opt['units']}**{power}"
             self.add_output(name, val=self._scale(b) * b.initial, units=units,
                             desc=f"{_WHAT.get(type(b.constraint), b.name)} of the deformed "
                                  "geometry"
-                                 + (" / undeformed value" if opt["normalize"] else ""))
+                                 + (" / undeformed value" if opt["normalize_geometry"] else ""))
 
     def _scale(self, b):
-        return 1.0 / b.initial if self.options["normalize"] else 1.0
+        return 1.0 / b.initial if self.options["normalize_geometry"] else 1.0
 
     def setup_partials(self):
         """Declare one dense row per constraint."""

@@ -3,15 +3,10 @@
 import numpy as np
 import openmdao.api as om
 
-from omffd.om._linear import apply_real_linear
+from omffd._linear import apply_real_linear
+from omffd.space import Space, SpaceEmbedding
 
 __all__ = ["LatticeToMeshComp"]
-
-
-def _is_embedding(obj):
-    """Whether ``obj`` is an embedding (duck-typed, so that RBF embeddings fit too)."""
-    return all(hasattr(obj, a) for a in ("space", "points", "displacement", "rmatvec"))
-
 
 _MAX_EXPLICIT_ENTRIES = 2**22  # partial entries beyond which products are used
 
@@ -19,10 +14,12 @@ _MAX_EXPLICIT_ENTRIES = 2**22  # partial entries beyond which products are used
 class LatticeToMeshComp(om.ExplicitComponent):
     """Deformed coordinates ``x = x_0 + b dP`` of one or more point sets embedded in a space.
 
-    A thin wrapper over :class:`omffd.Embedding`: each point set is embedded once, at the
-    first :meth:`setup`, and becomes one output. The partials ``dx/d(dP) = b (x) I_dim`` are
-    constant; how they reach OpenMDAO depends on the total output size
-    ``sum(N * dim)`` over the point sets:
+    A thin wrapper over an embedding (:class:`omffd.Embedding` of a lattice or
+    :class:`omffd.rbf.RBFEmbedding` of RBF centres: a :class:`omffd.space.SpaceEmbedding`):
+    each point set is embedded at setup, and again at a later setup only if its coordinates
+    or the space changed, and becomes one output. The partials ``dx/d(dP) = b (x) I_dim`` are
+    constant; how they reach OpenMDAO depends on the total output size ``sum(N * dim)`` over
+    the point sets:
 
     - up to ``max_explicit_size`` (default 30 000) they are declared once with ``rows=``,
       ``cols=``, ``val=`` from the sparse blending matrix (``b``, Eq. (3)); they take about
@@ -60,9 +57,9 @@ class LatticeToMeshComp(om.ExplicitComponent):
     def initialize(self):
         """Declare the options."""
         opt = self.options
-        opt.declare("space", recordable=False, default=None, allow_none=True,
-                    desc="Deformation space (omffd.Lattice or RBF centres); may be omitted if "
-                         "every point set is given as an Embedding")
+        opt.declare("space", recordable=False, default=None, allow_none=True, types=Space,
+                    desc="Deformation space (omffd.Lattice or omffd.RBFSpace); may be omitted "
+                         "if every point set is given as an embedding")
         opt.declare("points", recordable=False, types=dict,
                     desc="Point sets: name -> (N, dim) array or omffd.Embedding of the space; "
                          "one output per name")
@@ -76,20 +73,20 @@ class LatticeToMeshComp(om.ExplicitComponent):
         opt.declare("outside", default="fixed", values=("fixed", "error"),
                     desc="Points outside the space: keep them fixed, or raise an error")
         self.embeddings = {}
-        self._embedded_from = {}
+        self._outside = None
 
     def _space(self):
         space = self.options["space"]
         if space is not None:
             return space
-        embs = [p for p in self.options["points"].values() if _is_embedding(p)]
+        embs = [p for p in self.options["points"].values() if isinstance(p, SpaceEmbedding)]
         if len(embs) != len(self.options["points"]):
             raise ValueError(f"{self.msginfo}: 'space' is required unless every point set is "
                              "an Embedding")
         return embs[0].space
 
     def _embed(self, space):
-        """Embed each point set once; reuse the embedding on later setups."""
+        """Embed each point set; reuse an embedding whose points and space did not change."""
         points = self.options["points"]
         if not points:
             raise ValueError(f"{self.msginfo}: 'points' must name at least one point set")
@@ -97,21 +94,23 @@ class LatticeToMeshComp(om.ExplicitComponent):
         for name, pts in points.items():
             if not isinstance(name, str):
                 raise TypeError(f"{self.msginfo}: point set names must be str, got {name!r}")
-            if _is_embedding(pts):
+            if isinstance(pts, SpaceEmbedding):
                 if pts.space is not space:
                     raise ValueError(f"{self.msginfo}: point set {name!r} is embedded in "
                                      "another space than 'space'")
                 out[name] = pts
                 continue
             old = self.embeddings.get(name)
-            if old is not None and self._embedded_from.get(name) is pts and old.space is space:
+            if (old is not None and old.space is space and self._outside == self.options[
+                    "outside"] and np.shape(pts) == old.points.shape
+                    and np.array_equal(old.points, pts)):  # by value: edits in place are seen
                 out[name] = old
                 continue
             try:
                 out[name] = space.embed(pts, outside=self.options["outside"])
-            except ValueError as err:
-                raise ValueError(f"{self.msginfo}: point set {name!r}: {err}") from err
-            self._embedded_from[name] = pts
+            except (ValueError, TypeError) as err:
+                raise type(err)(f"{self.msginfo}: point set {name!r}: {err}") from err
+        self._outside = self.options["outside"]
         return out
 
     def setup(self):
@@ -122,7 +121,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
         self.embeddings = self._embed(space)
         size = sum(e.n_points * self._dim for e in self.embeddings.values())
         # a dense blending (RBF: b = A H) has N n entries: explicit partials only if small
-        entries = sum(getattr(e, "blending_nnz", 0) for e in self.embeddings.values())
+        entries = sum(e.blending_nnz for e in self.embeddings.values())
         self.matrix_free = size > opt["max_explicit_size"] or entries > _MAX_EXPLICIT_ENTRIES
         self.add_input(opt["input_name"], val=np.zeros((self._n, self._dim)),
                        units=opt["units"], desc="lattice control point displacements")

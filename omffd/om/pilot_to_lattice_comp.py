@@ -3,33 +3,38 @@
 import numpy as np
 import openmdao.api as om
 
-from omffd.manipulation.direct_manipulation import DirectManipulation
-from omffd.manipulation.energy import EnergyDomain
+from omffd.manipulation.factory import make_manipulation
+from omffd.om.options import BUILD_OPTIONS, declare_manipulation_options, manipulation_key
 
 __all__ = ["PilotToLatticeComp"]
 
 _AXES = "xyz"
-_BUILD_OPTIONS = ("space", "pilots", "method", "energy", "freeze", "fixed", "symmetry",
-                  "constraints", "pilot_mask", "regularization", "poisson")
 
 
 class PilotToLatticeComp(om.ExplicitComponent):
     """Control point displacements ``dP`` of a lattice from pilot displacements ``dX``.
 
-    A thin wrapper over :class:`omffd.DirectManipulation`: ``dP = T dX + dP_0``, with ``T``
-    the constant operator ``d(dP.ravel()) / d(dX.ravel())`` of the KKT system (Eq. (32),
-    :attr:`DirectManipulation.operator`) and ``dP_0`` the response to the right-hand sides
-    of linear constraints given at set-up (zero without them). ``T`` is computed once (full
-    mode, Sec. IV.C) and declared in :meth:`setup_partials` with ``val=``; each evaluation is
-    then one matrix product (skip mode). With geometric constraints (area, volume, thickness,
-    Sec. IV.F) the map is nonlinear: :meth:`compute` calls :meth:`DirectManipulation.solve`
-    and :meth:`compute_partials` the exact :meth:`DirectManipulation.jacobian`.
+    A thin wrapper over a manipulation (:class:`omffd.DirectManipulation` or
+    :class:`omffd.manipulation.CorotationalManipulation`). A linear one gives
+    ``dP = T dX + dP_0``, with ``T`` the constant operator ``d(dP.ravel()) / d(dX.ravel())`` of
+    the KKT system (Eq. (32), :attr:`DirectManipulation.operator`) and ``dP_0`` the response
+    to the right-hand sides of linear constraints given at set-up (zero without them). ``T``
+    is computed once (full mode, Sec. IV.C) and declared in :meth:`setup_partials` with
+    ``val=``; :meth:`compute` is the manipulation's skip-mode solve. With geometric
+    constraints (area, volume, thickness, Sec. IV.F) or the corotational energy the map is
+    nonlinear: :meth:`compute` calls the manipulation's ``solve`` and
+    :meth:`compute_partials` its exact ``jacobian``.
 
     Give either a prebuilt ``manipulation`` or the ``space`` and ``pilots`` (and optionally
-    ``method``, ``energy``, ``freeze``, ``fixed``, ``symmetry``, ``constraints``,
-    ``pilot_mask``, ``regularization``, ``poisson``) from which it is built once, at the first
-    :meth:`setup`. The space may be any object with the deformation-space interface
-    (``embed``, ``n``, ``dim``): a :class:`omffd.Lattice` (or, later, RBF centres).
+    ``method`` -- ``"physics"``, ``"linear"`` or ``"corotational"`` --, ``energy``,
+    ``freeze``, ``fixed``, ``symmetry``, ``constraints``, ``pilot_mask``, ``regularization``,
+    ``poisson``), from which it is built by :func:`omffd.manipulation.make_manipulation` at
+    setup; it is built again at a later setup only if one of these values changed (pilots
+    edited in place included). The space is an :class:`omffd.Lattice` or an
+    :class:`omffd.RBFSpace` (any :class:`omffd.space.Space`).
+
+    Complex step: a linear manipulation supports it (partials and totals); a nonlinear one
+    raises a ``TypeError`` (use ``method="fd"``).
 
     Design variables restricted to some pilots or directions are expressed with
     ``dv_mask``: the input then holds only the selected components, in point-major order
@@ -65,51 +70,19 @@ class PilotToLatticeComp(om.ExplicitComponent):
     def initialize(self):
         """Declare the options."""
         opt = self.options
-        opt.declare("manipulation", recordable=False,
-                    default=None, types=DirectManipulation, allow_none=True,
-                    desc="Prebuilt DirectManipulation; if None it is built from 'space', "
-                         "'pilots' and the other build options")
-        opt.declare("space", recordable=False, default=None, allow_none=True,
-                    desc="Deformation space (omffd.Lattice or RBF centres) to build the "
-                         "manipulation in")
-        opt.declare("pilots", recordable=False,
-                    default=None, types=(np.ndarray, list, tuple), allow_none=True,
-                    desc="Pilot points, shape (q, dim), to build the manipulation with")
-        opt.declare("method", default="physics", values=("physics", "linear"),
-                    desc="Physics-based (minimum energy) or direct linear (minimum norm)")
-        opt.declare("energy", recordable=False, types=(str, EnergyDomain), default="box",
-                    desc="'box' or an omffd.EnergyDomain: integration domain of the energy")
-        opt.declare("freeze", default=None, types=(str, list, tuple), allow_none=True,
-                    desc="Lattice faces whose control points do not move, e.g. ['i-', 'i+']")
-        opt.declare("fixed", recordable=False,
-                    default=None, types=(np.ndarray, list, tuple), allow_none=True,
-                    desc="Further control point indices that do not move")
-        opt.declare("symmetry", default=None, types=(list, tuple), allow_none=True,
-                    desc="Symmetry plane(s) (axis, value)")
-        opt.declare("constraints", recordable=False, default=(), types=(list, tuple),
-                    desc="Linear and geometric constraints held by the manipulation")
-        opt.declare("pilot_mask", recordable=False, default=None, types=np.ndarray, allow_none=True,
-                    desc="(q, dim) bool: pilot components prescribed by the manipulation; "
-                         "the others slide freely")
-        opt.declare("regularization", default=0.0, types=(int, float),
-                    desc="Energy regularization of DirectManipulation (see its docstring)")
-        opt.declare("poisson", default=0.25, types=(int, float), desc="Poisson ratio")
-        opt.declare("dv_mask", recordable=False, default=None, types=np.ndarray, allow_none=True,
-                    desc="(q, dim) bool: pilot components exposed as the input; the other "
-                         "prescribed components are held at zero. None exposes all (q, dim)")
+        declare_manipulation_options(opt, "Deformation space (omffd.Lattice or RBFSpace) to "
+                                          "build the manipulation in")
         opt.declare("input_name", default="pilot_disp", types=str,
                     desc="Name of the pilot displacement input")
         opt.declare("output_name", default="lattice_disp", types=str,
                     desc="Name of the lattice displacement output")
-        opt.declare("units", default=None, types=str, allow_none=True,
-                    desc="Length units of the displacements")
         self._dm = None
         self._dm_key = None
 
     # ------------------------------------------------------------------ set-up
     @property
     def manipulation(self):
-        """DirectManipulation: the manipulation in use (available after setup)."""
+        """The manipulation in use (available after setup)."""
         return self._dm
 
     def _manipulation(self):
@@ -124,14 +97,12 @@ class PilotToLatticeComp(om.ExplicitComponent):
         if opt["space"] is None or opt["pilots"] is None:
             raise ValueError(f"{self.msginfo}: give 'manipulation', or 'space' and 'pilots' "
                              "to build one")
-        key = tuple(id(opt[k]) for k in _BUILD_OPTIONS)  # rebuild only if an option changed
+        key = manipulation_key(opt)  # rebuild only if an option value changed
         if self._dm is not None and self._dm_key == key:
             return self._dm
-        kwargs = {k: opt[k] for k in _BUILD_OPTIONS if k not in ("space", "pilots",
-                                                                  "method", "energy")}
+        kwargs = {k: opt[k] for k in BUILD_OPTIONS if k not in ("space", "pilots", "method")}
         try:
-            dm = DirectManipulation(opt["space"], opt["pilots"], method=opt["method"],
-                                    energy=opt["energy"], **kwargs)
+            dm = make_manipulation(opt["space"], opt["pilots"], opt["method"], **kwargs)
         except (ValueError, TypeError) as err:
             raise type(err)(f"{self.msginfo}: {err}") from err
         self._dm_key = key
@@ -160,7 +131,7 @@ class PilotToLatticeComp(om.ExplicitComponent):
         opt = self.options
         dm = self._dm = self._manipulation()
         self._sel = sel = self._selection(dm)
-        self._nonlinear = not dm.is_linear  # geometric constraints
+        self._nonlinear = not dm.is_linear  # geometric constraints or corotational energy
         jac = dm.operator[:, sel]
         dead = np.flatnonzero(~np.any(jac != 0, axis=0))
         if dead.size and opt["dv_mask"] is not None:
@@ -200,25 +171,28 @@ class PilotToLatticeComp(om.ExplicitComponent):
     # ------------------------------------------------------------------ evaluation
     def _full_dx(self, x):
         dm = self._dm
-        dx = np.zeros(dm.q * dm.dim, dtype=x.dtype)
+        dx = np.zeros(dm.q * dm.dim)
         dx[self._sel] = x.ravel()
         return dx.reshape(dm.q, dm.dim)
 
     def compute(self, inputs, outputs):
-        """Apply ``dP = T dX + dP_0`` (skip mode), or solve if nonlinear."""
+        """Solve the manipulation for the pilot displacements (skip mode if linear)."""
         x = inputs[self.options["input_name"]]
         name = self.options["output_name"]
-        if self._nonlinear:
-            if np.iscomplexobj(x):
-                raise TypeError(f"{self.msginfo}: complex step is not supported with "
-                                "geometric constraints; use method='fd'")
+        if not np.iscomplexobj(x):
             outputs[name] = self._dm.solve(self._full_dx(x))
-        else:
-            outputs[name] = (self._offset + self._jac @ x.ravel()).reshape(self._dm.n,
-                                                                           self._dm.dim)
+        elif self._nonlinear:
+            raise TypeError(f"{self.msginfo}: complex step is not supported by a nonlinear "
+                            "manipulation (geometric constraints or corotational energy); use "
+                            "method='fd'")
+        else:  # a real affine map: its linear part carries the imaginary part
+            dm = self._dm
+            zero = np.zeros_like(dm.linear_rhs)
+            outputs[name] = (dm.solve(self._full_dx(x.real))
+                             + 1j * dm.solve(self._full_dx(x.imag), dV=zero))
 
     def compute_partials(self, inputs, partials):
-        """Exact Jacobian at the current point (geometric constraints only)."""
+        """Exact Jacobian at the current point (nonlinear manipulations only)."""
         if not self._nonlinear:
             return
         x = inputs[self.options["input_name"]]

@@ -241,7 +241,7 @@ def test_lattice_to_mesh_outside_error_names_the_point_set(lat2):
 def test_geometry_constraint_partials_match_finite_differences_2d(lat2, rng):
     cons = {"area": AreaConstraint(FOIL),
             "t30": ThicknessConstraint([0.3, 0.06], [0.3, -0.06])}
-    comp = GeometryConstraintComp(space=lat2, constraints=cons, normalize=True)
+    comp = GeometryConstraintComp(space=lat2, geometry=cons, normalize_geometry=True)
     prob = one_comp_problem(comp, {"lattice_disp": rng.normal(0, 0.01, (lat2.n, 2))},
                             complex_step=False)
     data = prob.check_partials(method="fd", form="central", step=1e-6, out_stream=None)
@@ -250,7 +250,7 @@ def test_geometry_constraint_partials_match_finite_differences_2d(lat2, rng):
 
 def test_geometry_constraint_partials_match_finite_differences_3d(lat3, rng):
     verts, tri = sphere_surface()
-    comp = GeometryConstraintComp(space=lat3, constraints={"vol": VolumeConstraint(verts, tri)},
+    comp = GeometryConstraintComp(space=lat3, geometry={"vol": VolumeConstraint(verts, tri)},
                                   units="m")
     prob = one_comp_problem(comp, {"lattice_disp": rng.normal(0, 0.01, (lat3.n, 3))},
                             complex_step=False)
@@ -261,8 +261,8 @@ def test_geometry_constraint_partials_match_finite_differences_3d(lat3, rng):
 
 
 def test_geometry_constraint_values_on_undeformed_and_deformed_geometry(lat2):
-    comp = GeometryConstraintComp(space=lat2, constraints={"area": AreaConstraint(FOIL)},
-                                  normalize=True)
+    comp = GeometryConstraintComp(space=lat2, geometry={"area": AreaConstraint(FOIL)},
+                                  normalize_geometry=True)
     prob = one_comp_problem(comp)
     assert prob.get_val("area") == pytest.approx(1.0, abs=1e-14)
     prob.set_val("lattice_disp", np.tile([0.0, 0.0], (lat2.n, 1)) +
@@ -273,9 +273,9 @@ def test_geometry_constraint_values_on_undeformed_and_deformed_geometry(lat2):
 
 def test_geometry_constraint_rejects_a_linear_constraint(lat2):
     bad = omffd.manipulation.constraints.LinearConstraint(np.ones((1, 2 * lat2.n)))
-    comp = GeometryConstraintComp(space=lat2, constraints={"lin": bad})
+    comp = GeometryConstraintComp(space=lat2, geometry={"lin": bad})
     with pytest.raises(TypeError, match=msg("comp", GeometryConstraintComp,
-                                            "constraints['lin'] must be an Area-")):
+                                            "geometry['lin'] must be an Area-")):
         one_comp_problem(comp)
 
 
@@ -283,7 +283,7 @@ def test_geometry_constraint_rejects_a_linear_constraint(lat2):
 def test_ffd_group_promotes_names_with_units_and_descriptions(lat2, rng):
     mask = np.zeros(PILOTS_2D.shape, dtype=bool)
     mask[2:] = True
-    grp = FFDGroup(lattice=lat2, pilots=PILOTS_2D, points={"airfoil": FOIL}, dv_mask=mask,
+    grp = FFDGroup(space=lat2, pilots=PILOTS_2D, points={"airfoil": FOIL}, dv_mask=mask,
                    geometry={"area": AreaConstraint(FOIL)}, units="m")
     prob = one_comp_problem(grp, {"pilot_disp": rng.normal(0, 0.01, 4)})
     meta = prob.model.get_io_metadata(metadata_keys=["units", "desc"], return_rel_names=False)
@@ -300,7 +300,7 @@ def test_ffd_group_promotes_names_with_units_and_descriptions(lat2, rng):
 
 def test_ffd_group_one_mesh_component_per_point_set_each_with_its_own_mode(lat3, rng):
     pts = {"surface": rng.random((30, 3)), "volume": rng.random((500, 3))}
-    grp = FFDGroup(lattice=lat3, pilots=rng.random((3, 3)) * 0.6 + 0.2, points=pts,
+    grp = FFDGroup(space=lat3, pilots=rng.random((3, 3)) * 0.6 + 0.2, points=pts,
                    max_explicit_size=1000)
     one_comp_problem(grp)
     assert not grp.lattice_to_surface.matrix_free
@@ -309,14 +309,14 @@ def test_ffd_group_one_mesh_component_per_point_set_each_with_its_own_mode(lat3,
 
 def test_ffd_group_rejects_pilots_and_manipulation_together(lat2):
     dm = omffd.DirectManipulation(lat2, PILOTS_2D)
-    grp = FFDGroup(lattice=lat2, pilots=PILOTS_2D, manipulation=dm, points={"a": FOIL})
+    grp = FFDGroup(space=lat2, pilots=PILOTS_2D, manipulation=dm, points={"a": FOIL})
     with pytest.raises(ValueError, match=msg("comp", FFDGroup,
                                              "give exactly one of 'pilots' and 'manipulation'")):
         one_comp_problem(grp)
 
 
 def test_ffd_group_rejects_reserved_point_set_names(lat2):
-    grp = FFDGroup(lattice=lat2, pilots=PILOTS_2D, points={"lattice_disp": FOIL})
+    grp = FFDGroup(space=lat2, pilots=PILOTS_2D, points={"lattice_disp": FOIL})
     with pytest.raises(ValueError, match=msg("comp", FFDGroup, "point set names")):
         one_comp_problem(grp)
 
@@ -343,7 +343,7 @@ def test_wing_root_pilots_fixed_and_tip_pilots_as_x_z_design_variables():
     dv_mask[2:, [0, 2]] = True
     rng = np.random.default_rng(3)
     wing = rng.random((200, 3)) * [1.0, 3.0, 0.1] + [0.05, 0.0, -0.05]
-    grp = FFDGroup(lattice=lat, pilots=pilots, dv_mask=dv_mask, points={"wing": wing},
+    grp = FFDGroup(space=lat, pilots=pilots, dv_mask=dv_mask, points={"wing": wing},
                    symmetry=[("y", -0.1)])
     dv = rng.normal(0, 0.02, 8)
     prob = one_comp_problem(grp, {"pilot_disp": dv})
@@ -359,7 +359,7 @@ def test_driver_holds_the_area_output_as_an_inequality_constraint(lat2):
     dv_mask = np.zeros(pilots.shape, dtype=bool)
     dv_mask[2:, 1] = True
     prob = om.Problem()
-    prob.model.add_subsystem("ffd", FFDGroup(lattice=lat2, pilots=pilots, dv_mask=dv_mask,
+    prob.model.add_subsystem("ffd", FFDGroup(space=lat2, pilots=pilots, dv_mask=dv_mask,
                                              points={"airfoil": FOIL},
                                              geometry={"area": AreaConstraint(FOIL)},
                                              normalize_geometry=True), promotes=["*"])

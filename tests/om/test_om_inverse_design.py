@@ -59,7 +59,7 @@ def inverse_design():
     lat = omffd.Lattice.box([-0.05, -0.1], [1.05, 0.1], (10, 5), degree=3)
 
     prob = om.Problem()
-    prob.model.add_subsystem("ffd", FFDGroup(lattice=lat, pilots=pilots,
+    prob.model.add_subsystem("ffd", FFDGroup(space=lat, pilots=pilots,
                                              points={"airfoil": foil}, dv_mask=dv_mask),
                              promotes=["*"])
     prob.model.add_subsystem("shape_error", SquaredYErrorComp(target=target), promotes=["*"])

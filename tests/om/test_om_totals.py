@@ -70,7 +70,7 @@ def airfoil_problem(max_explicit_size, mode):
     lat = omffd.Lattice.box([-0.2, -0.3], [1.2, 0.3], (10, 8), degree=3)
     pilots = np.array([[0.0, 0.0], [1.0, 0.0], [0.25, 0.06], [0.6, -0.05], [0.6, 0.05]])
     prob = om.Problem()
-    prob.model.add_subsystem("ffd", FFDGroup(lattice=lat, pilots=pilots, points={"airfoil": foil},
+    prob.model.add_subsystem("ffd", FFDGroup(space=lat, pilots=pilots, points={"airfoil": foil},
                                              max_explicit_size=max_explicit_size),
                              promotes=["*"])
     prob.model.add_subsystem("aero", PanelNormalComp(n=foil.shape[0]), promotes=["*"])
@@ -107,7 +107,7 @@ def test_rev_totals_at_1e5_points_do_not_form_a_dense_mesh_jacobian():
     pilots = rng.random((q, 3)) * [3.0, 1.5, 0.8] + [0.5, 0.25, 0.1]
     weights = rng.random((n_points, 3))
     prob = om.Problem()
-    prob.model.add_subsystem("ffd", FFDGroup(lattice=lat, pilots=pilots, points={"mesh": pts}),
+    prob.model.add_subsystem("ffd", FFDGroup(space=lat, pilots=pilots, points={"mesh": pts}),
                              promotes=["*"])
     prob.model.add_subsystem("obj", WeightedSumComp(weights=weights), promotes=["*"])
     prob.model.add_design_var("pilot_disp")

@@ -27,35 +27,3 @@ def test_lattice_to_mesh_comp_partials_on_rbf_centres(max_explicit_size):
     np.testing.assert_allclose(prob.get_val("mesh"), space.embed(pts).deform(dP), atol=1e-14)
     data = prob.check_partials(out_stream=None, method="cs")
     assert_check_partials(data, atol=1e-8, rtol=1e-8)
-
-
-def test_rbf_group_totals_match_finite_differences():
-    import omffd
-    from omffd.mesh.naca import naca4
-    from omffd.om import RBFGroup
-
-    g = np.linspace(-0.5, 1.5, 8)
-    centres = RBFSpace(np.stack(np.meshgrid(g, g / 2, indexing="ij"), -1).reshape(-1, 2))
-    nodes = np.random.default_rng(0).uniform([-1.0, -1.0], [2.0, 1.0], (800, 2))
-    foil = naca4("0012", 41)[:-1]
-    prob = om.Problem()
-    prob.model.add_subsystem("rbf", RBFGroup(
-        centres=centres, pilots=[[0.0, 0.0], [1.0, 0.0], [0.4, 0.06]],
-        energy=omffd.EnergyDomain.points(nodes), points={"airfoil": foil}), promotes=["*"])
-    prob.model.add_subsystem("f", om.ExecComp("s = sum(airfoil[:, 1] ** 2)",
-                                              airfoil=np.zeros((foil.shape[0], 2))),
-                             promotes=["*"])
-    prob.model.add_design_var("pilot_disp")
-    prob.model.add_objective("s")
-    prob.setup(mode="rev")
-    prob.set_val("pilot_disp", np.array([[0.0, 0.05], [0.0, 0.0], [0.0, 0.02]]))
-    prob.run_model()
-    dm = prob.model.rbf.manipulation
-    np.testing.assert_allclose(
-        prob.get_val("airfoil"),
-        centres.embed(foil).deform(dm.solve([[0.0, 0.05], [0.0, 0.0], [0.0, 0.02]])),
-        atol=1e-14)
-    from openmdao.utils.assert_utils import assert_check_totals
-
-    assert_check_totals(prob.check_totals(out_stream=None, form="central"), atol=1e-6,
-                        rtol=1e-6)

@@ -1,7 +1,12 @@
 """Common machinery of the nonlinear geometric constraints (Sec. IV.F)."""
 
+import numbers
+
 import numpy as np
 import scipy.sparse as sp
+
+from omffd._linear import apply_real_linear
+from omffd._properties import read_only
 
 __all__ = ["GeometricConstraint"]
 
@@ -24,20 +29,40 @@ class GeometricConstraint:
     name = "geometric constraint"
 
     def __init__(self, points, target=None):
-        pts = np.array(points, dtype=float)
+        try:
+            pts = np.array(points, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"{self.name}: points must be a numeric (M, 2) or (M, 3) array, got "
+                            f"{type(points).__name__}") from None
         if pts.ndim != 2 or pts.shape[1] not in (2, 3):
             raise ValueError(f"{self.name}: points must have shape (M, 2) or (M, 3), got "
                              f"{np.shape(points)}")
         if not np.all(np.isfinite(pts)):
             raise ValueError(f"{self.name}: points must be finite")
         pts.setflags(write=False)
-        self.points = pts
+        self._points = pts
+        if target is not None and (isinstance(target, (bool, np.bool_))
+                                   or not isinstance(target, numbers.Real)):
+            raise TypeError(f"{self.name}: target must be a real number or None, got {target!r}")
         if target is not None and not np.isfinite(target):
             raise ValueError(f"{self.name}: target must be finite, got {target!r}")
-        self.target = None if target is None else float(target)
+        self._target = None if target is None else float(target)
+
+    points = read_only("_points", "The points the function depends on, (M, dim) (read-only).")
+    target = read_only("_target", "The value to hold, or None for the original value.")
 
     def bind(self, space):
-        """Embed the points in ``space`` and return a :class:`BoundConstraint`."""
+        """Embed the points in ``space``.
+
+        Parameters
+        ----------
+        space : Space
+            The deformation space.
+
+        Returns
+        -------
+        BoundConstraint
+        """
         if self.points.shape[1] != space.dim:
             raise ValueError(f"{self.name}: points have dimension {self.points.shape[1]}, the "
                              f"space has {space.dim}")
@@ -50,7 +75,15 @@ class GeometricConstraint:
 
 
 class BoundConstraint:
-    """A geometric constraint embedded in a space: value, gradient, Hessian in ``dP``."""
+    """A geometric constraint embedded in a space: value, gradient, Hessian in ``dP``.
+
+    Parameters
+    ----------
+    constraint : GeometricConstraint
+        The constraint.
+    embedding : SpaceEmbedding
+        Its points embedded in the space.
+    """
 
     def __init__(self, constraint, embedding):
         self.constraint = constraint
@@ -65,16 +98,65 @@ class BoundConstraint:
         self.scale = max(float(np.linalg.norm(g0)), abs(self.initial),
                          np.finfo(float).tiny)
 
+    def deformed(self, dP):
+        """Return the constraint's points moved by ``dP`` (complex if ``dP`` is: complex step).
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements, real or complex.
+
+        Returns
+        -------
+        (M, dim) ndarray
+        """
+        dP = np.asarray(dP)
+        if not np.iscomplexobj(dP):
+            return self.embedding.deform(dP)
+        return self.embedding.points + apply_real_linear(self.embedding.displacement, dP)
+
     def value(self, dP):
-        """Constraint value at control displacement ``dP`` (n, dim)."""
-        return float(self.constraint._value(self.embedding.deform(dP)))
+        """Constraint value at control displacement ``dP``.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements (complex for a complex step).
+
+        Returns
+        -------
+        float or complex
+        """
+        v = self.constraint._value(self.deformed(dP))
+        return complex(v) if np.iscomplexobj(v) else float(v)
 
     def gradient(self, dP):
-        """Gradient with respect to ``dP.ravel()``, shape (n*dim,)."""
-        gx = self.constraint._grad_x(self.embedding.deform(dP))
+        """Gradient with respect to ``dP.ravel()``.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (n*dim,) ndarray
+        """
+        gx = self.constraint._grad_x(self.deformed(dP))
         return self._b3.T @ gx.ravel()
 
     def hessian(self, dP):
-        """Hessian with respect to ``dP.ravel()``, dense (n*dim, n*dim)."""
-        hx = self.constraint._hess_x(self.embedding.deform(dP))
+        """Hessian with respect to ``dP.ravel()``.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (n*dim, n*dim) ndarray
+            Dense.
+        """
+        hx = self.constraint._hess_x(self.deformed(dP))
         return (self._b3.T @ (hx @ self._b3)).toarray()

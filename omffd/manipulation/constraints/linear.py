@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from omffd._properties import read_only
+
 __all__ = ["LinearConstraint"]
 
 
@@ -20,7 +22,11 @@ class LinearConstraint:
     name = "LinearConstraint"
 
     def __init__(self, W, dV=None):
-        w = np.array(W, dtype=float)
+        try:
+            w = np.array(W, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"{self.name}: W must be a numeric (k, n*dim) array, got "
+                            f"{type(W).__name__}") from None
         if w.ndim == 3:
             w = w.reshape(w.shape[0], -1)
         if w.ndim != 2 or w.shape[0] < 1:
@@ -31,9 +37,16 @@ class LinearConstraint:
         norms = np.linalg.norm(w, axis=1)
         if np.any(norms == 0):
             raise ValueError(f"{self.name}: row {int(np.flatnonzero(norms == 0)[0])} of W is zero")
-        dv = np.zeros(w.shape[0]) if dV is None else np.array(dV, dtype=float).ravel()
+        try:
+            dv = np.zeros(w.shape[0]) if dV is None else np.array(dV, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise TypeError(f"{self.name}: dV must be {w.shape[0]} numbers, got "
+                            f"{type(dV).__name__}") from None
         if dv.shape != (w.shape[0],) or not np.all(np.isfinite(dv)):
             raise ValueError(f"{self.name}: dV must be {w.shape[0]} finite values")
         w.setflags(write=False)
         dv.setflags(write=False)
-        self.W, self.dV = w, dv
+        self._w, self._dv = w, dv
+
+    W = read_only("_w", "Coefficients on the point-major displacements, (k, n*dim) (read-only).")
+    dV = read_only("_dv", "Right-hand side given at set-up, (k,) (read-only).")

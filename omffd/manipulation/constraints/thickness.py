@@ -28,17 +28,19 @@ class ThicknessConstraint(GeometricConstraint):
         if self.target is not None and self.target <= 0:
             raise ValueError(f"{self.name}: target must be positive, got {self.target!r}")
 
+    # sqrt(d . d), not np.linalg.norm, so that a complex step carries the derivative
     def _value(self, x):
-        return float(np.linalg.norm(x[0] - x[1]))
+        d = x[0] - x[1]
+        return np.sqrt(d @ d)
 
     def _grad_x(self, x):
         d = x[0] - x[1]
-        e = d / np.linalg.norm(d)
+        e = d / np.sqrt(d @ d)
         return np.stack([e, -e])
 
     def _hess_x(self, x):
         d = x[0] - x[1]
-        t = np.linalg.norm(d)
+        t = np.sqrt(d @ d)
         e = d / t
         h = (np.eye(d.size) - np.outer(e, e)) / t
         return sp.csr_matrix(np.block([[h, -h], [-h, h]]))

@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._properties import read_only
 from omffd.manipulation.constraints.base import GeometricConstraint
 
 __all__ = ["VolumeConstraint"]
@@ -36,7 +37,10 @@ class VolumeConstraint(GeometricConstraint):
 
     def __init__(self, vertices, triangles, target=None):
         super().__init__(vertices, target)
-        tri = np.array(triangles)
+        try:
+            tri = np.array(triangles)
+        except (TypeError, ValueError):
+            raise TypeError(f"{self.name}: triangles must be a (T, 3) int array") from None
         if self.points.shape[1] != 3:
             raise ValueError(f"{self.name}: vertices must have shape (M, 3)")
         if tri.ndim != 2 or tri.shape[1] != 3 or tri.shape[0] < 4:
@@ -48,10 +52,12 @@ class VolumeConstraint(GeometricConstraint):
             raise ValueError(f"{self.name}: triangles index vertices outside 0.."
                              f"{self.points.shape[0] - 1}")
         tri.setflags(write=False)
-        self.triangles = tri
+        self._triangles = tri
+
+    triangles = read_only("_triangles", "Vertex indices of each triangle, (T, 3) (read-only).")
 
     def _corners(self, x):
-        t = self.triangles
+        t = self._triangles
         return x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
 
     def _value(self, x):
@@ -61,7 +67,7 @@ class VolumeConstraint(GeometricConstraint):
     def _grad_x(self, x):
         a, b, c = self._corners(x)
         g = np.zeros_like(x)
-        t = self.triangles
+        t = self._triangles
         np.add.at(g, t[:, 0], np.cross(b, c) / 6.0)
         np.add.at(g, t[:, 1], np.cross(c, a) / 6.0)
         np.add.at(g, t[:, 2], np.cross(a, b) / 6.0)
@@ -69,7 +75,7 @@ class VolumeConstraint(GeometricConstraint):
 
     def _hess_x(self, x):
         a, b, c = self._corners(x)
-        t = self.triangles
+        t = self._triangles
         m = x.shape[0]
         rows, cols, vals = [], [], []
         # d2V / dx_p dx_q = -[x_r]x / 6 for each cyclic (p, q, r), and its transpose

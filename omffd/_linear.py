@@ -1,4 +1,4 @@
-"""Helpers shared by the OpenMDAO components: real linear maps under complex step."""
+"""Real linear maps applied to complex arguments (complex-step derivative checks)."""
 
 import numpy as np
 
@@ -33,3 +33,4 @@ def apply_real_linear(fun, x):
     if np.iscomplexobj(x):
         return fun(np.ascontiguousarray(x.real)) + 1j * fun(np.ascontiguousarray(x.imag))
     return fun(x)
+
