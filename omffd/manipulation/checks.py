@@ -111,7 +111,11 @@ def _check_freeze(freeze, space):
     if not isinstance(freeze, (str, list, tuple)):
         raise TypeError(f"freeze must be None, 'all', a face name or a list of face names, got "
                         f"{freeze!r}")
-    space.border_indices(freeze)  # checks the names (an RBF space has no faces: an error)
+    try:
+        space.border_indices(freeze)  # checks the names (an RBF space has no faces: an error)
+    except ValueError as err:
+        msg = str(err)
+        raise ValueError(msg if msg.startswith("freeze") else f"freeze: {msg}") from None
     return freeze if isinstance(freeze, str) else tuple(freeze)
 
 

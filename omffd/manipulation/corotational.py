@@ -223,6 +223,46 @@ class CorotationalManipulation(Manipulation):
         raise ValueError(f"the corotational iterations did not converge in {max_iter} steps "
                          f"(last relative step {history[-1]:.1e})")
 
+    def energy(self, dP):
+        """Return the corotational energy ``E = sum_i w_i e(F_i)`` of ``dP``.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        float
+            Zero for every rigid motion, of any size.
+        """
+        f = deformation_gradients(self.space.check_dp(dP), self._idx, self._grads)
+        u = np.einsum("iba,ibk->iak", polar_rotation(f), f)
+        eps = 0.5 * (u + u.transpose(0, 2, 1)) - np.eye(self.dim)
+        lam, mu = self._lame
+        dens = 0.5 * (lam * np.trace(eps, axis1=1, axis2=2) ** 2
+                      + 2 * mu * np.einsum("iab,iab->i", eps, eps))
+        return float(self._weights @ dens)
+
+    def gradient(self, dP):
+        """Gradient of :meth:`energy` with respect to ``dP.ravel()``.
+
+        With the rotations frozen at ``dP`` the energy is quadratic; its gradient there is
+        that of the corotational energy (``d e / d F = R sigma``).
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (n*dim,) ndarray
+        """
+        dP = self.space.check_dp(dP)
+        k, load = self._rotated_system(dP)
+        return k @ dP.ravel() + load
+
     def tangent(self, dP):
         """Hessian of the corotational energy at ``dP`` (the consistent tangent).
 

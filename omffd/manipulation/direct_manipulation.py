@@ -449,10 +449,15 @@ class DirectManipulation(Manipulation):
             raise ValueError(f"new_pilots {bad[:10].tolist()} lie outside the space")
         dX2 = np.vstack([np.asarray(dX, dtype=float), emb.displacement(dP)])
         mask = np.vstack([self._pilot_mask, np.ones(new.shape, dtype=bool)])
-        dm = DirectManipulation.__new__(DirectManipulation)
-        dm._build(self._space, np.vstack([self._pilots, new]), mask, self._options,
-                  stiffness=self._stiffness)
-        return dm, dX2
+        return self._from_parts(self._space, np.vstack([self._pilots, new]), mask, self._options,
+                                 self._stiffness), dX2
+
+    @classmethod
+    def _from_parts(cls, space, pilots, pilot_mask, options, stiffness):
+        """Build a manipulation from checked options and an assembled stiffness."""
+        self = cls.__new__(cls)
+        self._build(space, pilots, pilot_mask, options, stiffness)
+        return self
 
     def __repr__(self):
         """Return a short description."""

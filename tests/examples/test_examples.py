@@ -1,3 +1,4 @@
+import os
 import pathlib
 import subprocess
 import sys
@@ -5,6 +6,10 @@ import sys
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+# ``python examples/x.py`` puts examples/ first on sys.path, not the repository: without this
+# the scripts would import an installed omffd instead of the one under test
+ENV = dict(os.environ, PYTHONPATH=os.pathsep.join(
+    [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
 
 
 EXAMPLES = {
@@ -23,10 +28,17 @@ EXAMPLES = {
 def test_example_runs_and_writes_its_figure(script, tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "examples" / script), "--out",
                           str(tmp_path), *EXAMPLES[script]], capture_output=True, text=True,
-                         timeout=120, cwd=ROOT)
+                         timeout=120, cwd=ROOT, env=ENV)
     assert out.returncode == 0, out.stderr
     assert list(tmp_path.glob("*.png"))
     assert "wrote" in out.stdout
+
+
+def test_the_examples_import_the_omffd_under_test():
+    out = subprocess.run([sys.executable, "-c", "import omffd; print(omffd.__file__)"],
+                         capture_output=True, text=True, timeout=60, cwd=ROOT / "examples",
+                         env=ENV)
+    assert pathlib.Path(out.stdout.strip()).resolve() == ROOT / "omffd" / "__init__.py"
 
 
 def test_every_example_is_tested():
@@ -35,7 +47,7 @@ def test_every_example_is_tested():
 
 def test_demo_airfoil_command_prints_every_method():
     out = subprocess.run([sys.executable, "-m", "omffd.cli", "demo", "airfoil"],
-                         capture_output=True, text=True, timeout=120, cwd=ROOT)
+                         capture_output=True, text=True, timeout=120, cwd=ROOT, env=ENV)
     assert out.returncode == 0, out.stderr
     for name in ("direct linear", "box energy (Eq. 34)", "airfoil-surface energy (Eq. 33)",
                  "frozen border", "damping"):

@@ -246,3 +246,104 @@ def test_damped_lattice_fades_displacement_to_zero_at_border(rng):
 def test_damping_rejects_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
         Damping(**kwargs)
+
+
+# ---------------------------------------------------------------- messages of what was passed
+@pytest.mark.parametrize("make, exc, match", [
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (1, 5)), ValueError,
+     r"at least 2 control points per direction; direction 0 of shape \(1, 5\) has 1"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (3, 5), degree=3), ValueError,
+     r"degree-3 B-spline needs at least 4 control points per direction; direction 0"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 5), degree=0), ValueError,
+     "degree must be >= 1, got 0"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], "8x6"), TypeError, "shape must be an int or 2"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 4), degree="3"), TypeError,
+     "degree must be an int or 2 ints, got '3'"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 4), degree=True), TypeError, "degree"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 4), basis=3), ValueError, "basis must be"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 4), knots=5), TypeError,
+     "knots must be a sequence of 2 knot vectors"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], (4, 4), damping=True), TypeError,
+     "damping must be a Damping, a float or None, got True"),
+    (lambda: omffd.Lattice.box("a", [1, 1], (4, 4)), TypeError, "lower must be 2 or 3 numbers"),
+    (lambda: omffd.Lattice([["a"]]), TypeError, "control_points must be a numeric array"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], 4).embed([[0, 0]], tol=-1.0), ValueError,
+     "tol must be a float"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], 4).quadrature(order=2.5), TypeError,
+     "order must be an int"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], 4).border_indices(["i-", "x+"]), ValueError,
+     "faces must be 'all' or a list of"),
+    (lambda: Damping(width="a"), TypeError, "width must be a float or a sequence"),
+    (lambda: Damping(0.1, directions=[0.5]), TypeError, "directions must be a sequence of ints"),
+    (lambda: omffd.Lattice.box([0, 0], [1, 1], 4, damping=Damping(0.1, directions=[2])),
+     ValueError, r"directions must be in 0..1"),
+])
+def test_arguments_are_checked_up_front_with_what_was_passed(make, exc, match):
+    with pytest.raises(exc, match=match):
+        make()
+
+
+def test_one_control_point_without_degree_does_not_speak_of_a_degree():
+    with pytest.raises(ValueError) as err:
+        omffd.Lattice.box([0, 0, 0], [1, 1, 1], (4, 1, 4))
+    assert "degree" not in str(err.value) and "direction 1" in str(err.value)
+
+
+def test_lattice_attributes_are_read_only():
+    lat = omffd.Lattice.box([0, 0], [1, 1], (5, 4), damping=0.2)
+    for name in ("dim", "damping", "shape", "n", "degree", "basis", "bases",
+                 "control_points", "affine_map", "cell_offsets"):
+        with pytest.raises(AttributeError):
+            setattr(lat, name, None)
+    a, c = lat.affine_map
+    with pytest.raises(ValueError, match="read-only"):
+        a[0, 0] = 2.0
+    with pytest.raises(ValueError, match="read-only"):
+        lat.cell_offsets[0, 0] = 1
+    damp = lat.damping
+    with pytest.raises(AttributeError):
+        damp.directions = (0,)
+    with pytest.raises(ValueError, match="read-only"):
+        damp.width[...] = 0.3
+
+
+# ---------------------------------------------------------------- inversion
+@pytest.mark.parametrize("seed", [5, 13, 170])
+def test_points_are_found_where_the_extension_folds_back_over_the_lattice(seed):
+    """A point inside can have a second preimage just outside [0, 1] (the polynomial
+    extension of the map folds back): the inside one is found."""
+    box = omffd.Lattice.box([0, 0], [1, 1], (4, 4), degree=3)
+    noise = 0.15 * np.random.default_rng(seed).standard_normal(box.control_points.shape)
+    lat = omffd.Lattice(box.control_points + noise, degree=3)
+    u = np.random.default_rng(0).random((200, 2))
+    emb = lat.embed(lat.evaluate(u))
+    assert emb.n_outside == 0
+    np.testing.assert_allclose(emb.params, u, atol=1e-10)
+
+
+# ---------------------------------------------------------------- damped gradients
+@pytest.mark.parametrize("kind", ["box", "curvilinear"])
+def test_damped_blending_gradients_match_finite_differences(kind, wavy_net, rng):
+    damping = Damping([0.3, 0.25], sides=("both", "lower"))
+    if kind == "box":
+        lat = omffd.Lattice.box([0, 0], [2, 1], (7, 6), damping=damping)
+    else:
+        lat = omffd.Lattice(wavy_net((7, 6), [0, 0], [2, 1]), damping=damping)
+    u = rng.uniform(0.02, 0.98, (40, 2))  # many inside the damped bands
+    x = lat.evaluate(u)
+    assert np.any(damping(u)[0] < 0.99)
+    emb = lat.embed(x)
+    h = 1e-6
+    for k, grad in enumerate(emb.blending_gradient(physical=True)):
+        e = np.zeros(2)
+        e[k] = h
+        fd = (lat.embed(x + e).blending - lat.embed(x - e).blending) / (2 * h)
+        np.testing.assert_allclose(grad.toarray(), fd.toarray(), atol=2e-6)
+    for d, grad in enumerate(emb.blending_gradient(physical=False)):
+        e = np.zeros(2)
+        e[d] = h
+        vals = [lat.shape_functions(u + s * e, grad=False)[1] for s in (1, -1)]
+        idx = lat.shape_functions(u, grad=False)[0]
+        dense = np.zeros((len(u), lat.n))
+        np.put_along_axis(dense, idx, (vals[0] - vals[1]) / (2 * h), axis=1)
+        np.testing.assert_allclose(grad.toarray(), dense, atol=2e-6)

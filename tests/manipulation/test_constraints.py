@@ -176,3 +176,55 @@ def test_too_large_a_constrained_deformation_is_reported(airfoil_case):
     dm = omffd.DirectManipulation(lat, pilots, constraints=[AreaConstraint(foil, target=-1.0)])
     with pytest.raises(ValueError, match="not met after 60 Newton iterations"):
         dm.solve(np.zeros((3, 2)))
+
+
+# ---------------------------------------------------------------- Hessians (Newton, jacobian)
+def fd_hessian(con, x, h=1e-6):
+    cols = []
+    for j in range(x.size):
+        e = np.zeros(x.size)
+        e[j] = h
+        e = e.reshape(x.shape)
+        cols.append((con._grad_x(x + e) - con._grad_x(x - e)).ravel() / (2 * h))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("kind", ["thickness", "area", "volume"])
+def test_constraint_hessians_match_finite_differences_of_the_gradient(kind, rng):
+    if kind == "thickness":
+        con = ThicknessConstraint([0.6, 0.05], [0.62, -0.04])
+    elif kind == "area":
+        con = AreaConstraint(naca4("0012", 21)[:-1])
+    else:
+        verts, tri = sphere_surface(40)
+        con = VolumeConstraint(verts, tri)
+    x = con.points + rng.normal(0, 0.01, con.points.shape)
+    hess = con._hess_x(x).toarray()
+    fd = fd_hessian(con, x)
+    np.testing.assert_allclose(hess, fd, atol=1e-8 * max(np.abs(fd).max(), 1.0))
+    np.testing.assert_allclose(hess, hess.T, atol=1e-14)
+
+
+def test_bound_thickness_hessian_in_dP_matches_finite_differences(airfoil_case, rng):
+    _, lat, _, _ = airfoil_case
+    bound = ThicknessConstraint([0.6, 0.05], [0.6, -0.05]).bind(lat)
+    dP = rng.normal(0, 0.01, (lat.n, 2))
+    h = 1e-6
+    v = rng.standard_normal((lat.n, 2))
+    fd = (bound.gradient(dP + h * v) - bound.gradient(dP - h * v)) / (2 * h)
+    np.testing.assert_allclose(bound.hessian(dP) @ v.ravel(), fd, atol=1e-7 * np.abs(fd).max())
+
+
+def test_thickness_jacobian_matches_finite_differences(airfoil_case):
+    """The thickness constraint's curvature enters DirectManipulation.jacobian."""
+    foil, lat, pilots, dX = airfoil_case
+    dm = omffd.DirectManipulation(lat, pilots, constraints=[ThicknessConstraint(
+        [0.6, 0.0457], [0.6, -0.0457], target=0.1)])
+    jac = dm.jacobian(dX)
+    h = 1e-6
+    for j in (1, 5):
+        e = np.zeros(dX.size)
+        e[j] = h
+        fd = (dm.solve(dX + e.reshape(dX.shape)) - dm.solve(dX - e.reshape(dX.shape))).ravel()
+        np.testing.assert_allclose(jac[:, j], fd / (2 * h), rtol=1e-6,
+                                   atol=1e-6 * np.abs(fd / (2 * h)).max())

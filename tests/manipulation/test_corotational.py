@@ -83,3 +83,93 @@ def test_frozen_border_is_kept(section3):
     dP = cm.solve(np.array([[0.0, 0.2], [0.0, 0.0]]))
     np.testing.assert_array_equal(dP[lat.border_indices("all")], 0.0)
     assert cm.pilot_rmse(np.array([[0.0, 0.2], [0.0, 0.0]]), dP) <= 1e-12
+
+
+def test_takes_the_same_arguments_as_direct_manipulation(section3):
+    import inspect
+
+    dm_params = inspect.signature(omffd.DirectManipulation).parameters
+    cm_params = inspect.signature(CorotationalManipulation).parameters
+    assert list(cm_params) == list(dm_params)
+    _, lat, pilots = section3
+    cm = CorotationalManipulation(lat, pilots, "physics", "box", poisson=0.3, freeze=["i-"],
+                                  regularization=1e-9)
+    assert cm.linear.poisson == 0.3 and cm.linear.regularization == 1e-9
+    with pytest.raises(ValueError, match="method must be 'physics' for the corotational"):
+        CorotationalManipulation(lat, pilots, method="linear")
+    with pytest.raises(ValueError, match="poisson must be in"):
+        CorotationalManipulation(lat, pilots, poisson=0.7)
+
+
+def test_needs_a_lattice():
+    g = np.linspace(0.0, 1.0, 5)
+    rbf = omffd.RBFSpace(np.stack(np.meshgrid(g, g, indexing="ij"), -1).reshape(-1, 2))
+    nodes = np.random.default_rng(0).random((200, 2))
+    with pytest.raises(TypeError, match="CorotationalManipulation needs a Lattice"):
+        CorotationalManipulation(rbf, [[0.3, 0.3], [0.7, 0.6]],
+                                 energy=omffd.EnergyDomain.points(nodes))
+
+
+def fd_jacobian(solve, dX, h=1e-6):
+    cols = []
+    for j in range(dX.size):
+        e = np.zeros(dX.size)
+        e[j] = h
+        e = e.reshape(dX.shape)
+        cols.append((solve(dX + e) - solve(dX - e)).ravel() / (2 * h))
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("regularization", [0.0, 1e-3])
+def test_jacobian_matches_finite_differences_far_from_zero(regularization):
+    lat = omffd.Lattice.box([-0.5, -0.5], [1.5, 0.5], (8, 6))
+    pilots = np.array([[0.0, 0.0], [1.0, 0.0], [0.4, 0.1]])
+    cm = CorotationalManipulation(lat, pilots, regularization=regularization)
+    c, s = np.cos(0.5), np.sin(0.5)
+    dX = np.array([[1 - c, s], [0.0, 0.0], [0.05, 0.1]])
+    jac = cm.jacobian(dX)
+    fd = fd_jacobian(cm.solve, dX)
+    np.testing.assert_allclose(jac, fd, atol=1e-7 * np.abs(fd).max())
+    assert np.abs(jac - cm.operator).max() > 0.1  # not the linear operator
+    np.testing.assert_allclose(cm.jacobian(np.zeros_like(dX)), cm.operator, atol=1e-12)
+
+
+def test_tangent_is_the_derivative_of_the_energy_gradient(rng):
+    lat = omffd.Lattice.box([0, 0, 0], [2, 1, 1], (5, 4, 4))
+    pilots = np.array([[0.5, 0.3, 0.5], [1.5, 0.4, 0.5], [1.0, 0.8, 0.3], [1.0, 0.5, 0.8]])
+    cm = CorotationalManipulation(lat, pilots)
+    dP = rng.normal(0, 0.1, (lat.n, 3))
+
+    tangent = cm.tangent(dP)
+    h = 1e-6
+    for v in rng.standard_normal((3, lat.n, 3)):  # directional derivatives
+        fd = (cm.gradient(dP + h * v) - cm.gradient(dP - h * v)) / (2 * h)
+        np.testing.assert_allclose(tangent @ v.ravel(), fd, atol=1e-7 * np.abs(fd).max())
+    np.testing.assert_allclose(tangent, tangent.T, atol=1e-13 * np.abs(tangent).max())
+    np.testing.assert_allclose(cm.tangent(np.zeros_like(dP)), 2 * cm.linear.stiffness,
+                               atol=1e-12 * np.abs(tangent).max())
+
+
+def test_gradient_is_the_derivative_of_the_energy(rng):
+    lat = omffd.Lattice.box([-0.5, -0.5], [1.5, 0.5], (6, 5))
+    cm = CorotationalManipulation(lat, [[0.0, 0.0], [1.0, 0.0]])
+    dP = rng.normal(0, 0.1, (lat.n, 2))
+    h = 1e-6
+    for v in rng.standard_normal((3, lat.n, 2)):
+        fd = (cm.energy(dP + h * v) - cm.energy(dP - h * v)) / (2 * h)
+        assert cm.gradient(dP) @ v.ravel() == pytest.approx(fd, rel=1e-7)
+    rot = np.array([[np.cos(1.0), -np.sin(1.0)], [np.sin(1.0), np.cos(1.0)]])
+    cps = lat.control_points.reshape(-1, 2)
+    assert cm.energy(cps @ rot.T - cps + [0.3, -0.2]) == pytest.approx(0.0, abs=1e-24)
+
+
+def test_step_is_one_fixed_point_iteration(section3):
+    _, lat, pilots = section3
+    cm = CorotationalManipulation(lat, pilots)
+    dX = np.array([[0.1, 0.4], [0.0, 0.0]])
+    converged = cm.solve(dX)
+    assert 2 <= len(cm.history) < 30
+    dP = cm.linear.solve(dX)
+    for _ in cm.history:  # the same iterations, one by one
+        dP = cm.step(dP, dX)
+    np.testing.assert_allclose(dP, converged, atol=1e-14)

@@ -53,10 +53,21 @@ def test_lattice_construction_and_round_trip(spec):
         return
     u = np.random.default_rng(0).random((40, lat.dim))
     emb = lat.embed(lat.evaluate(u))
-    # every point of a valid (non-inverted) lattice is found again, at its own parameters,
-    # even where the map's polynomial extension folds back over the lattice
+    if folded(lat):  # the constructor samples the Jacobian: a small fold may pass it
+        event("accepted although folded between the samples")
+        return
+    # every point of a non-inverted lattice is found again, at its own parameters, even
+    # where the map's polynomial extension folds back over the lattice
     assert emb.n_outside == 0
     np.testing.assert_allclose(emb.params, u, atol=1e-9)
+
+
+def folded(lat):
+    """Whether the Jacobian determinant changes sign on a fine grid."""
+    g = np.linspace(0.0, 1.0, 101 if lat.dim == 2 else 31)
+    grid = np.stack(np.meshgrid(*[g] * lat.dim, indexing="ij"), -1).reshape(-1, lat.dim)
+    det = np.linalg.det(lat.jacobian(grid))
+    return det.min() < 0 < det.max()
 
 
 @pytest.mark.filterwarnings("ignore::omffd.manipulation.conditioning.ConditioningWarning")

@@ -1,5 +1,7 @@
 """Every documented error of the core API, with its message."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -136,3 +138,105 @@ def test_caller_arrays_are_not_modified(lat):
     np.testing.assert_array_equal(dX, before)
     with pytest.raises(ValueError):
         dm.operator[0, 0] = 1.0
+
+
+# ---------------------------------------------------------------- every argument, up front
+@pytest.mark.parametrize("kwargs, exc, match", [
+    (dict(freeze=True), TypeError, "freeze must be None, 'all', a face name or a list"),
+    (dict(freeze=["i-", 3]), ValueError, "freeze: faces must be 'all' or a list of"),
+    (dict(method="linear", energy="boxx"), ValueError, "energy must be 'box' or an EnergyDomain"),
+    (dict(method="linear", poisson=7), ValueError, r"poisson must be in \(-1, 0.5\), got 7"),
+    (dict(method="linear", poisson="0.3"), TypeError, "poisson must be a real number"),
+    (dict(poisson=True), TypeError, "poisson must be a real number"),
+    (dict(regularization="small"), TypeError, "regularization must be a non-negative float"),
+    (dict(regularization=True), TypeError, "regularization must be a non-negative float"),
+    (dict(fixed=[1.5]), TypeError, r"fixed\[0\] is 1.5"),
+    (dict(fixed=[3, True]), TypeError, r"fixed\[1\] is True"),
+    (dict(symmetry=["q", 0.0]), ValueError,
+     r"symmetry axis must be in 0..1 or one of \['x', 'y'\], got 'q'"),
+    (dict(symmetry=("y", "a")), TypeError, "the plane position must be a finite number"),
+    (dict(symmetry="y"), TypeError, "symmetry must be an \\(axis, value\\) pair"),
+    (dict(constraints="area"), TypeError, "constraints must be a list of constraints"),
+    (dict(method="corotational"), ValueError, "CorotationalManipulation"),
+    (dict(method=None), ValueError, "method must be one of"),
+])
+def test_every_argument_is_checked_whatever_the_method(lat, kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        omffd.DirectManipulation(lat, PILOTS, **kwargs)
+
+
+def test_pilots_of_the_wrong_type_name_the_argument(lat):
+    with pytest.raises(TypeError, match="pilots must be a numeric"):
+        omffd.DirectManipulation(lat, [["a", "b"]])
+
+
+@pytest.mark.parametrize("make, exc, match", [
+    (lambda: omffd.EnergyDomain("nonsense"), ValueError, "kind must be one of"),
+    (lambda: omffd.EnergyDomain.box(order=0), ValueError, "order must be >= 1"),
+    (lambda: omffd.EnergyDomain.box(order="2"), TypeError, "order must be an int"),
+    (lambda: omffd.EnergyDomain("points"), ValueError, "needs points"),
+    (lambda: omffd.EnergyDomain.mesh_nodes([[0, 0]], [1.0], p="1"), TypeError,
+     "p must be a real number"),
+    (lambda: omffd.EnergyDomain.points([["a", 0]]), TypeError, "points must be a numeric"),
+])
+def test_energy_domain_checks_its_arguments(make, exc, match):
+    with pytest.raises(exc, match=match):
+        make()
+
+
+# ---------------------------------------------------------------- read-only state
+def test_manipulation_state_is_read_only(lat):
+    dm = omffd.DirectManipulation(lat, PILOTS)
+    for name in ("free", "stiffness", "poisson", "method", "pilots", "space", "least_squares",
+                 "pilot_mask", "energy", "regularization", "inactive"):
+        with pytest.raises(AttributeError):
+            setattr(dm, name, None)
+    for arr in (dm.free, dm.stiffness, dm.pilots, dm.pilot_mask, dm.operator, dm.linear_rhs):
+        with pytest.raises(ValueError, match="read-only"):
+            arr.flat[0] = 0
+
+
+def test_energy_domain_and_constraints_are_read_only():
+    dom = omffd.EnergyDomain.points([[0.1, 0.2], [0.3, 0.4]])
+    with pytest.raises(AttributeError):
+        dom.kind = "box"
+    with pytest.raises(ValueError, match="read-only"):
+        dom.integration_points[0, 0] = 1.0
+    con = LinearConstraint(np.ones((1, 4)))
+    with pytest.raises(AttributeError):
+        con.W = np.zeros((1, 4))
+    with pytest.raises(ValueError, match="read-only"):
+        con.dV[0] = 1.0
+
+
+# ---------------------------------------------------------------- conditioning and overflow
+def test_pilots_very_close_together_warn_once_naming_them(lat):
+    from omffd.manipulation import ConditioningWarning
+
+    pilots = [[0.3, 0.5], [0.3 + 1e-6, 0.5], [0.7, 0.5]]
+    with pytest.warns(ConditioningWarning, match="ill-conditioned: a unit displacement of "
+                                                 "pilots 0, 1 moves control points"):
+        dm = omffd.DirectManipulation(lat, pilots)
+    dX = np.array([[0.0, 0.01], [0.0, -0.01], [0.0, 0.0]])
+    with pytest.warns(ConditioningWarning, match="times the largest pilot displacement .* "
+                                                 "pilots 0, 1"):
+        dP = dm.solve(dX)
+    assert np.abs(dP).max() > 1e3 * 0.01  # the lattice really moves that much
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dm.solve(dX)  # once per manipulation
+
+
+def test_a_well_posed_manipulation_does_not_warn(lat):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dm = omffd.DirectManipulation(lat, PILOTS)
+        dm.solve([[0.0, 0.2], [0.0, -0.1]])
+
+
+def test_overflowing_displacements_are_an_error_without_runtime_warnings(lat):
+    dm = omffd.DirectManipulation(lat, PILOTS)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(ValueError, match="the lattice displacement overflows"):
+            dm.solve([[0.0, 1e308], [0.0, -1e308]])
