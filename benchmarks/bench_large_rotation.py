@@ -56,15 +56,9 @@ def main():
 
 def _iterate(cm, dX, iters):
     """The iterate after ``iters`` fixed-point steps (no convergence test)."""
-    lin = cm.linear
-    r = lin._rhs(dX, None)
-    dP = lin.solve(dX)
+    dP = cm.linear.solve(dX)
     for _ in range(iters):
-        k, load = cm._rotated_system(dP)
-        kff = k[np.ix_(lin.free, lin.free)] / lin._kscale
-        u, _ = omffd.manipulation.kkt.KKTSolver(kff, lin._crows).solve(
-            -load[lin.free] / lin._kscale, r)
-        dP = lin._full(u)
+        dP = cm.step(dP, dX)
     return dP
 
 

@@ -179,7 +179,13 @@ class Space(abc.ABC):
 class SpaceEmbedding(Protocol):
     """What :meth:`Space.embed` returns: points with their blending matrix ``b`` (N x n).
 
-    ``isinstance(obj, SpaceEmbedding)`` checks that ``obj`` has these members.
+    ``isinstance(obj, SpaceEmbedding)`` checks that ``obj`` has these members. It is a
+    protocol, never instantiated.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        Not used: embeddings are built by :meth:`Space.embed`.
 
     Attributes
     ----------
@@ -226,16 +232,57 @@ class SpaceEmbedding(Protocol):
         """Number of entries of ``b``."""
 
     def displacement(self, dP):
-        """Return ``b dP``, (N, dim), for control point displacements ``dP`` (n, dim)."""
+        """Return ``b dP``, the displacement of every point.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (N, dim) ndarray
+        """
 
     def deform(self, dP):
-        """Return ``x + b dP``, (N, dim)."""
+        """Return the deformed points ``x + b dP``.
+
+        Parameters
+        ----------
+        dP : (n, dim) array_like
+            Control point displacements.
+
+        Returns
+        -------
+        (N, dim) ndarray
+        """
 
     def rmatvec(self, v):
-        """Return ``b^T v``, (n, k), for ``v`` of shape (N, k)."""
+        """Return ``b^T v``, the reverse product (adjoints).
+
+        Parameters
+        ----------
+        v : (N, k) array_like
+            Values at the points.
+
+        Returns
+        -------
+        (n, k) ndarray
+        """
 
     def blending_gradient(self, physical=True):
-        """Return ``d b / d x_k``, one CSR (N, n) per direction ``k``."""
+        """Return the derivatives ``d b / d x_k`` (or ``d b / d U_k``), one per direction.
+
+        Parameters
+        ----------
+        physical : bool
+            With respect to the physical coordinates (else the parametric ones).
+
+        Returns
+        -------
+        list of scipy.sparse.csr_matrix
+            ``dim`` matrices (N, n).
+        """
 
 
 def check_points(points, dim, name="points"):

@@ -42,6 +42,15 @@ class BernsteinBasis:
 
         ``B_i(u) = C(l, i) sum_k (-1)^(k-i) C(l-i, k-i) u^k``. Same layout as
         :meth:`omffd.basis.BSplineBasis.span_tables`.
+
+        Returns
+        -------
+        coef : (1, n, n) ndarray
+            Power coefficients of each function.
+        derivs : (1, n, n - 1) ndarray
+            Those of the derivatives.
+        lo, width : (1,) ndarray
+            Start 0 and width 1 of the span.
         """
         lvl = self.degree
         i = np.arange(self.n)[:, None]
@@ -61,7 +70,18 @@ class BernsteinBasis:
         return np.arange(self.n) / self.degree
 
     def span(self, u):
-        """Return the index of the first nonzero function: always 0."""
+        """Return the index of the first nonzero function: always 0.
+
+        Parameters
+        ----------
+        u : array_like
+            Parameters.
+
+        Returns
+        -------
+        int ndarray
+            Zeros, the shape of ``u``.
+        """
         return np.zeros(np.shape(u), dtype=np.intp)
 
     def evaluate(self, u, deriv=True, first=None):
@@ -100,11 +120,35 @@ class BernsteinBasis:
         return first, vals, ders
 
     def evaluate_in_span(self, u, span=0):
-        """Values of all functions at ``u`` (one span), shape (M, degree + 1)."""
+        """Values of all functions at ``u`` (there is one span).
+
+        Parameters
+        ----------
+        u : (M,) array_like
+            Parameters.
+        span : int
+            Ignored (always the single span 0).
+
+        Returns
+        -------
+        (M, degree + 1) ndarray
+        """
         return self.evaluate(u, deriv=False)[1]
 
     def dense(self, u, deriv=False):
-        """Return all basis functions (or derivatives) at ``u`` as an (N, n) array."""
+        """Return all basis functions (or derivatives) at ``u``.
+
+        Parameters
+        ----------
+        u : (N,) array_like
+            Parameters.
+        deriv : bool
+            Derivatives instead of values.
+
+        Returns
+        -------
+        (N, n) ndarray
+        """
         out = self.evaluate(u)
         return out[2] if deriv else out[1]
 

@@ -170,7 +170,18 @@ class BSplineBasis:
         return greville_abscissae(self.knots, self.degree)
 
     def span(self, u):
-        """Return the index of the first nonzero function at each parameter of ``u``."""
+        """Return the index of the first nonzero function at each parameter of ``u``.
+
+        Parameters
+        ----------
+        u : array_like
+            Parameters in [0, 1] (outside, the end spans).
+
+        Returns
+        -------
+        int ndarray
+            The shape of ``u``; the nonzero functions are ``first .. first + degree``.
+        """
         u = np.asarray(u, dtype=float)
         k = np.searchsorted(self.knots, u, side="right") - 1
         return np.clip(k, self.degree, self.n - 1) - self.degree
@@ -324,7 +335,19 @@ class BSplineBasis:
         return vals, ders
 
     def dense(self, u, deriv=False):
-        """Return all ``n`` basis functions (or derivatives) at ``u`` as an (N, n) array."""
+        """Return all ``n`` basis functions (or derivatives) at ``u``.
+
+        Parameters
+        ----------
+        u : (N,) array_like
+            Parameters.
+        deriv : bool
+            Derivatives instead of values.
+
+        Returns
+        -------
+        (N, n) ndarray
+        """
         first, vals, ders = self.evaluate(u)
         out = np.zeros((first.size, self.n))
         cols = first[:, None] + np.arange(self.width)[None, :]

@@ -9,8 +9,9 @@ import numbers
 import numpy as np
 
 from omffd.basis import BernsteinBasis, BSplineBasis
+from omffd.lattice.damping import Damping
 
-__all__ = ["as_ints", "box_control_points", "lattice_bases"]
+__all__ = ["as_damping", "as_ints", "box_control_points", "lattice_bases"]
 
 _BASES = ("bspline", "bernstein")
 _DEFAULT_DEGREE = 3
@@ -166,3 +167,26 @@ def _as_corner(value, name):
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise TypeError(f"{name} must be 2 or 3 numbers, got {value!r}") from None
+
+
+def as_damping(damping, dim):
+    """Return the lattice's damping: a :class:`Damping`, None, or a float width.
+
+    Parameters
+    ----------
+    damping : Damping, float or None
+        The ``damping`` argument of :class:`omffd.Lattice`.
+    dim : int
+        Number of lattice directions (the damping is checked against it).
+
+    Returns
+    -------
+    Damping or None
+    """
+    if isinstance(damping, numbers.Real) and not isinstance(damping, (bool, np.bool_)):
+        damping = Damping(float(damping))
+    if damping is not None and not isinstance(damping, Damping):
+        raise TypeError(f"damping must be a Damping, a float or None, got {damping!r}")
+    if damping is not None:
+        damping.check_dim(dim)
+    return damping

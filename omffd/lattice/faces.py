@@ -6,7 +6,18 @@ __all__ = ["face_indices", "face_names"]
 
 
 def face_names(dim):
-    """Return the face names of a ``dim``-dimensional lattice, e.g. ``["i-", "i+", ...]``."""
+    """Return the face names of a ``dim``-dimensional lattice.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+
+    Returns
+    -------
+    list of str
+        ``["i-", "i+", "j-", "j+"]`` and, in 3-D, ``"k-", "k+"``.
+    """
     return [f"{a}{s}" for a in "ijk"[:dim] for s in "-+"]
 
 

@@ -6,9 +6,8 @@ import numpy as np
 
 from omffd._properties import read_only
 from omffd.lattice.affine import check_orientation, detect_affine
-from omffd.lattice.bases import box_control_points, lattice_bases
+from omffd.lattice.bases import as_damping, box_control_points, lattice_bases
 from omffd.lattice.cells import cell_columns, cell_groups, cell_offsets
-from omffd.lattice.damping import Damping
 from omffd.lattice.embedding import Embedding
 from omffd.lattice.evaluation import map_and_jacobian
 from omffd.lattice.faces import face_indices
@@ -29,7 +28,9 @@ class Lattice(Space):
     physical space, ``x(U) = sum_i b_i(U) P_i`` (Eqs. (1), (3) and (4) of the seed paper),
     with B-spline (Eq. (5)) or Bernstein (Eq. (2)) blending functions. A displacement ``dP``
     of the control points moves an embedded point by ``b(U) dP``, damped by ``omega(U)`` if a
-    :class:`~omffd.lattice.damping.Damping` is given (Eq. (35)).
+    :class:`~omffd.lattice.damping.Damping` is given (Eq. (35)). It is an
+    :class:`omffd.space.Space`, and every attribute is a read-only property: build a new
+    lattice to change one.
 
     Parameters
     ----------
@@ -46,8 +47,6 @@ class Lattice(Space):
         B-spline knot vector per direction (default open uniform).
     damping : Damping or float, optional
         Damping towards the border; a float is the width of a :class:`Damping` on all sides.
-
-    Every attribute is a read-only property: build a new lattice to change one.
 
     Examples
     --------
@@ -78,7 +77,7 @@ class Lattice(Space):
         self._n = int(np.prod(self._shape))
         self._bases = lattice_bases(self._shape, degree, basis, knots)
         self._basis = basis
-        self._damping = _as_damping(damping, self._dim)
+        self._damping = as_damping(damping, self._dim)
         cp.setflags(write=False)
         self._cp = cp
         self._flat = cp.reshape(-1, self._dim)
@@ -379,10 +378,10 @@ class Lattice(Space):
         method : {"auto", "moments", "direct"}
             Exact Bernstein moments (affine lattices of degree <= 5) or direct products.
 
-        Yields
-        ------
-        columns, gram : ndarray
-            See :func:`omffd.lattice.grams.lattice_gradient_grams`.
+        Returns
+        -------
+        generator
+            Of ``(columns, gram)``: see :func:`omffd.lattice.grams.lattice_gradient_grams`.
         """
         return lattice_gradient_grams(self, params, weights, method)
 
@@ -421,12 +420,3 @@ class Lattice(Space):
         return (f"Lattice({kind}, shape={self.shape}, basis={self.basis!r}, "
                 f"degree={self.degree}, damping={self._damping!r})")
 
-
-def _as_damping(damping, dim):
-    if isinstance(damping, numbers.Real) and not isinstance(damping, (bool, np.bool_)):
-        damping = Damping(float(damping))
-    if damping is not None and not isinstance(damping, Damping):
-        raise TypeError(f"damping must be a Damping, a float or None, got {damping!r}")
-    if damping is not None:
-        damping.check_dim(dim)
-    return damping

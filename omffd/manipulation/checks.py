@@ -28,7 +28,7 @@ METHODS = ("physics", "linear")
 class ManipulationOptions:
     """The checked options of a direct manipulation (see :func:`check_options`).
 
-    Attributes
+    Parameters
     ----------
     method : str
         ``"physics"`` or ``"linear"``.

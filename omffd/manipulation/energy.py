@@ -28,6 +28,17 @@ class EnergyDomain:
 
     ``E_0`` is only a scale of the energy and does not change the solution.
 
+    Parameters
+    ----------
+    kind : {"box", "points", "mesh_nodes", "distance"}
+        The kind (the class methods set it).
+    points : (M, dim) array_like, optional
+        Integration points (not for ``"box"``).
+    weights : (M,) array_like, optional
+        Their weights ``V_i E_i`` (default 1).
+    order : int, optional
+        Gauss points per direction per cell (``"box"`` only).
+
     Examples
     --------
     >>> import omffd

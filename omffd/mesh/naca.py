@@ -51,7 +51,7 @@ _SPACINGS = ("cosine", "uniform")
 class Airfoil:
     """An airfoil given by its upper and lower surfaces at common chordwise stations.
 
-    Attributes
+    Parameters
     ----------
     code : str
         The NACA designation, e.g. ``"2412"``.

@@ -73,7 +73,7 @@ _PERCENTILES = (1.0, 5.0, 25.0, 50.0)
 class QualityReport:
     """Corner-Jacobian quality of the cells of a mesh.
 
-    Attributes
+    Parameters
     ----------
     cell_type : str
         The cell type (meshio name).
@@ -130,7 +130,14 @@ class QualityReport:
         return {float(p): float(v) for p, v in zip(q, np.atleast_1d(values))}
 
     def summary(self):
-        """Return a JSON-friendly dict of the counts, minima and percentiles."""
+        """Return a JSON-friendly dict of the counts, minima and percentiles.
+
+        Returns
+        -------
+        dict
+            ``cell_type``, ``n_cells``, ``n_inverted``, ``min_jacobian``,
+            ``min_scaled_jacobian``, ``scaled_jacobian_percentiles``.
+        """
         return {
             "cell_type": self.cell_type,
             "n_cells": self.n_cells,

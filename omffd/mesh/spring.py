@@ -112,7 +112,7 @@ def _angle_corners(cell_type):
 class SpringResult:
     """Outcome of a spring-analogy deformation.
 
-    Attributes
+    Parameters
     ----------
     points : ndarray
         Deformed node coordinates, shaped like the input (``(N, dim)``, or the structured

@@ -38,6 +38,11 @@ class FFDGroup(om.Group):
     ``manipulation``. ``constraints`` are held exactly by the manipulation; ``geometry``
     (same constraint objects, by name) only become outputs for a driver to constrain.
 
+    Parameters
+    ----------
+    **kwargs
+        The options below, by name (see :meth:`initialize`).
+
     Examples
     --------
     >>> import numpy as np, omffd, openmdao.api as om

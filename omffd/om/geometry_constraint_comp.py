@@ -42,6 +42,11 @@ class GeometryConstraintComp(om.ExplicitComponent):
     imaginary parts of ``dP`` separately and the constraint functions are complex-safe, so
     ``method="cs"`` partials and totals equal the analytic ones.
 
+    Parameters
+    ----------
+    **kwargs
+        The options below, by name (see :meth:`initialize`).
+
     Notes
     -----
     Inputs:
@@ -135,13 +140,29 @@ class GeometryConstraintComp(om.ExplicitComponent):
             self.declare_partials(name, self.options["input_name"])
 
     def compute(self, inputs, outputs):
-        """Evaluate every constraint at ``dP``."""
+        """Evaluate every constraint at ``dP``.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        outputs : Vector
+            Unscaled output values (written).
+        """
         dP = inputs[self.options["input_name"]]
         for name, b in self.bound.items():
             outputs[name] = self._scale(b) * b.value(dP)
 
     def compute_partials(self, inputs, partials):
-        """Exact gradients with respect to ``dP.ravel()``."""
+        """Exact gradients with respect to ``dP.ravel()``.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        partials : Jacobian
+            Sub-Jacobians (written).
+        """
         dP = inputs[self.options["input_name"]]
         wrt = self.options["input_name"]
         for name, b in self.bound.items():

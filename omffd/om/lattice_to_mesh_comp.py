@@ -35,6 +35,11 @@ class LatticeToMeshComp(om.ExplicitComponent):
     Parameters are given as options: ``space``, ``points``, ``max_explicit_size``,
     ``input_name``, ``units``, ``outside``.
 
+    Parameters
+    ----------
+    **kwargs
+        The options below, by name (see :meth:`initialize`).
+
     Notes
     -----
     Inputs:
@@ -145,7 +150,15 @@ class LatticeToMeshComp(om.ExplicitComponent):
                                   val=np.repeat(v, dim))
 
     def compute(self, inputs, outputs):
-        """Deform every point set, ``x = x_0 + b dP``."""
+        """Deform every point set, ``x = x_0 + b dP``.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        outputs : Vector
+            Unscaled output values (written).
+        """
         dP = inputs[self.options["input_name"]]
         for name, emb in self.embeddings.items():
             x = outputs[name]  # a view into the output vector: no full-size temporaries
@@ -153,7 +166,19 @@ class LatticeToMeshComp(om.ExplicitComponent):
             x += emb.points
 
     def compute_jacvec_product(self, inputs, d_inputs, d_outputs, mode):
-        """Apply ``b`` (fwd) or ``b^T`` (rev); used only when the component is matrix-free."""
+        """Apply ``b`` (fwd) or ``b^T`` (rev); used only when the component is matrix-free.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        d_inputs : Vector
+            Input derivatives (read in fwd, accumulated in rev).
+        d_outputs : Vector
+            Output derivatives (accumulated in fwd, read in rev).
+        mode : {"fwd", "rev"}
+            Derivative direction.
+        """
         wrt = self.options["input_name"]
         if wrt not in d_inputs:
             return

@@ -45,6 +45,11 @@ class PilotToLatticeComp(om.ExplicitComponent):
     cannot move (every control point of its support frozen) is an error. Without ``dv_mask``
     the input is the full (q, dim) array, and such components have no effect.
 
+    Parameters
+    ----------
+    **kwargs
+        The options below, by name (see :meth:`initialize`).
+
     Notes
     -----
     Inputs:
@@ -176,7 +181,15 @@ class PilotToLatticeComp(om.ExplicitComponent):
         return dx.reshape(dm.q, dm.dim)
 
     def compute(self, inputs, outputs):
-        """Solve the manipulation for the pilot displacements (skip mode if linear)."""
+        """Solve the manipulation for the pilot displacements (skip mode if linear).
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        outputs : Vector
+            Unscaled output values (written).
+        """
         x = inputs[self.options["input_name"]]
         name = self.options["output_name"]
         if not np.iscomplexobj(x):
@@ -192,7 +205,15 @@ class PilotToLatticeComp(om.ExplicitComponent):
                              + 1j * dm.solve(self._full_dx(x.imag), dV=zero))
 
     def compute_partials(self, inputs, partials):
-        """Exact Jacobian at the current point (nonlinear manipulations only)."""
+        """Exact Jacobian at the current point (nonlinear manipulations only).
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        partials : Jacobian
+            Sub-Jacobians (written).
+        """
         if not self._nonlinear:
             return
         x = inputs[self.options["input_name"]]

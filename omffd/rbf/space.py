@@ -35,6 +35,7 @@ from scipy.spatial import cKDTree
 
 from omffd._properties import read_only
 from omffd.rbf.evaluation import kernel_rows
+from omffd.rbf.grams import rbf_gradient_grams
 from omffd.rbf.kernel import (
     SUPPORT_VALUE,
     support_radii,
@@ -324,7 +325,8 @@ class RBFSpace(Space):
         ``G_kl = H_beta^T (D_k^T W D_l) H_beta + H_beta^T s_k h_l + h_k^T s_l^T H_beta
         + (sum w) h_k^T h_l``, ``s_k = D_k^T w``,
 
-        with the sparse products formed once per ``(k, l)``, ``k <= l``.
+        with the sparse products formed once per ``(k, l)``, ``k <= l``
+        (:func:`omffd.rbf.grams.rbf_gradient_grams`).
 
         Parameters
         ----------
@@ -335,40 +337,13 @@ class RBFSpace(Space):
         method : {"auto"}
             The one assembly method of an RBF space (sparse kernel gradients).
 
-        Yields
-        ------
-        columns : (n,) ndarray
-            ``arange(n)``: every centre.
-        gram : (n, dim, n, dim) ndarray
-            ``gram[a, k, b, l] = sum_i w_i d b_a / d x_k  d b_b / d x_l``.
+        Returns
+        -------
+        generator
+            Of one ``(columns, gram)``: ``columns = arange(n)`` (every centre) and
+            ``gram[a, k, b, l] = sum_i w_i d b_a / d x_k  d b_b / d x_l``, (n, dim, n, dim).
         """
-        if method != "auto":
-            raise ValueError(f"method must be 'auto' for RBF centres, got {method!r} ('moments' "
-                             "and 'direct' are lattice assembly methods)")
-        pts = check_points(params, self.dim, name="params")
-        w = np.asarray(weights, dtype=float)
-        if w.shape != (pts.shape[0],):
-            raise ValueError(f"weights must have shape ({pts.shape[0]},), got {w.shape}")
-        n, dim, p = self.n, self.dim, self.n_poly
-        rows = self.kernel(pts, grad=True)
-        ws = w[rows.order]
-        hb = self.H[p:]
-        grads = rows.gradients
-        wd = [g.multiply(ws[:, None]).tocsr() for g in grads]
-        s = [np.asarray(x.sum(axis=0)).ravel() for x in wd]  # D_k^T w
-        gram = np.empty((n, dim, n, dim))
-        for k in range(dim):
-            dkt = grads[k].T.tocsr()
-            for j in range(k, dim):
-                blk = hb.T @ np.asarray((dkt @ wd[j]) @ hb)
-                if p:
-                    hk, hj = self.H[1 + k], self.H[1 + j]
-                    blk += np.outer(hb.T @ s[k], hj) + np.outer(hk, s[j] @ hb)
-                    blk += ws.sum() * np.outer(hk, hj)
-                gram[:, k, :, j] = blk
-                if j != k:
-                    gram[:, j, :, k] = blk.T
-        yield np.arange(n), gram
+        return rbf_gradient_grams(self, params, weights, method)
 
     def quadrature(self, order=None):
         """Not available: RBF centres have no box to integrate over (raises ValueError).
