@@ -265,3 +265,20 @@ def test_points_spread_far_beyond_the_supports_are_binned_correctly():
     np.testing.assert_array_equal(emb.inside, [True, False, True, False])
     np.testing.assert_allclose(emb.kernel_matrix.toarray(), dense_kernel(space, pts),
                                atol=1e-14)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"value": "0.2"}, TypeError, "value must be a real number in"),
+    ({"radius": "wide"}, TypeError, "radius must be a float or 9 floats"),
+    ({"radius": True}, TypeError, "radius must be a float or 9 floats"),
+    ({"support": 3}, ValueError, "support must be one of"),
+])
+def test_options_of_the_wrong_type_are_rejected_up_front(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        RBFSpace(grid((3, 3), [0.0, 0.0], [1.0, 1.0]), **kwargs)
+
+
+def test_gradient_grams_take_no_lattice_assembly_method():
+    space = RBFSpace(grid((3, 3), [0.0, 0.0], [1.0, 1.0]))
+    with pytest.raises(ValueError, match="method must be 'auto' for RBF centres"):
+        list(space.gradient_grams([[0.5, 0.5]], [1.0], method="moments"))
