@@ -13,14 +13,15 @@ import importlib
 
 from omffd._lazy import lazy_namespace
 
-_MODULES = ("airfoil_mesh", "naca", "quality", "sphere", "spring", "volumes", "wing")
+_MODULES = ("airfoil_mesh", "naca", "quality", "sphere", "spring", "spring_result",
+            "spring_solvers", "volumes", "wing")
 
 __all__, _getattr, __dir__ = lazy_namespace(__name__, {
     "Airfoil": "omffd.mesh.naca",
     "CELL_NODES": "omffd.mesh.volumes",
     "QualityReport": "omffd.mesh.quality",
     "SpringAnalogy": "omffd.mesh.spring",
-    "SpringResult": "omffd.mesh.spring",
+    "SpringResult": "omffd.mesh.spring_result",
     "WingSections": "omffd.mesh.wing",
     "airfoil_cmesh": "omffd.mesh.airfoil_mesh",
     "airfoil_omesh": "omffd.mesh.airfoil_mesh",

@@ -75,16 +75,17 @@ Examples
 """
 
 import logging
-from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from omffd.mesh.quality import _CORNERS
+from omffd.mesh.spring_result import SpringResult
+from omffd.mesh.spring_solvers import block_jacobi, block_jacobi_cg
 from omffd.mesh.volumes import _check_cells, structured_cells
 
-__all__ = ["SpringAnalogy", "SpringResult"]
+__all__ = ["SpringAnalogy"]
 
 _log = logging.getLogger(__name__)
 
@@ -106,33 +107,6 @@ def _angle_corners(cell_type):
         return corners
     # 3-D cells: every pair of the three edges at each corner spans a face angle
     return np.concatenate([corners[:, [0, 1, 2]], corners[:, [0, 2, 3]], corners[:, [0, 3, 1]]])
-
-
-@dataclass(frozen=True)
-class SpringResult:
-    """Outcome of a spring-analogy deformation.
-
-    Parameters
-    ----------
-    points : ndarray
-        Deformed node coordinates, shaped like the input (``(N, dim)``, or the structured
-        ``(ni, nj, 2)`` grid for :meth:`SpringAnalogy.deform_grid`).
-    displacement : ndarray
-        ``points`` minus the original coordinates.
-    iterations : int
-        Jacobi sweeps (or CG iterations) performed, summed over the load steps (0 for
-        ``method="direct"``).
-    residual : float
-        Final residual norm relative to the initial one, largest over the load steps.
-    converged : bool
-        Whether every step reached ``tol`` within ``max_iter`` sweeps.
-    """
-
-    points: np.ndarray
-    displacement: np.ndarray
-    iterations: int
-    residual: float
-    converged: bool
 
 
 class SpringAnalogy:
@@ -405,9 +379,9 @@ class SpringAnalogy:
             if method == "direct":
                 du_f, it, res, ok = spla.spsolve(kff.tocsc(), rhs), 0, 0.0, True
             elif method == "cg":
-                du_f, it, res, ok = _block_jacobi_cg(kff, rhs, guess, dim, max_iter, tol)
+                du_f, it, res, ok = block_jacobi_cg(kff, rhs, guess, dim, max_iter, tol)
             else:
-                du_f, it, res, ok = _block_jacobi(kff, rhs, guess, dim, max_iter, tol, relaxation)
+                du_f, it, res, ok = block_jacobi(kff, rhs, guess, dim, max_iter, tol, relaxation)
             u[fixed] += du_b
             u[free] += du_f.reshape(-1, dim)
             iterations += it
@@ -460,81 +434,3 @@ class SpringAnalogy:
         u = result.displacement[node].reshape(shape)
         return SpringResult(points=pts, displacement=u, iterations=result.iterations,
                             residual=result.residual, converged=result.converged)
-
-
-def _block_diagonal_inverse(kff, dim):
-    """Return ``v -> D^-1 v`` for the ``dim x dim`` diagonal blocks ``D`` of ``kff``."""
-    nf = kff.shape[0] // dim
-    diag = np.zeros((nf, dim, dim))
-    for p in range(dim):
-        for q in range(dim):
-            diag[:, p, q] = kff[np.arange(p, kff.shape[0], dim),
-                                np.arange(q, kff.shape[0], dim)].A1
-    dinv = np.linalg.inv(diag)
-
-    def precond(v):
-        return np.einsum("nij,nj->ni", dinv, v.reshape(nf, dim)).ravel()
-
-    return precond
-
-
-def _block_jacobi_cg(kff, rhs, u, dim, max_iter, tol):
-    """Conjugate gradients on ``kff u = rhs`` preconditioned by the block-Jacobi step."""
-    if kff.shape[0] == 0:
-        return u, 0, 0.0, True
-    precond = _block_diagonal_inverse(kff, dim)
-    m = spla.LinearOperator(kff.shape, matvec=precond, dtype=float)
-    count = [0]
-
-    def callback(_):
-        count[0] += 1
-
-    u, info = spla.cg(kff, rhs, x0=u, rtol=tol, atol=0.0, maxiter=max_iter, M=m,
-                      callback=callback)
-    r0 = np.linalg.norm(rhs) if np.linalg.norm(rhs) > 0 else 1.0
-    res = float(np.linalg.norm(rhs - kff @ u) / r0)
-    return u, count[0], res, info == 0
-
-
-def _block_jacobi(kff, rhs, u, dim, max_iter, tol, omega):
-    """Relaxed block-Jacobi iteration for ``kff u = rhs`` with ``dim x dim`` diagonal blocks."""
-    nf = kff.shape[0] // dim
-    if nf == 0:
-        return u, 0, 0.0, True
-    precond = _block_diagonal_inverse(kff, dim)
-
-    if omega is None:
-        omega = _auto_relaxation(kff, precond)
-    r = rhs - kff @ u
-    r0 = np.linalg.norm(rhs) if np.linalg.norm(rhs) > 0 else 1.0
-    res = np.linalg.norm(r) / r0
-    it = 0
-    while res > tol and it < max_iter:
-        u = u + omega * precond(r)
-        r = rhs - kff @ u
-        it += 1
-        if it % 10 == 0 or it == max_iter:
-            res = np.linalg.norm(r) / r0
-            if not np.isfinite(res) or res > 1e8:
-                raise FloatingPointError(
-                    f"Jacobi iteration diverged after {it} sweeps (relative residual {res:.3e}); "
-                    "lower the relaxation factor"
-                )
-    res = np.linalg.norm(r) / r0
-    return u, it, float(res), bool(res <= tol)
-
-
-def _auto_relaxation(kff, precond, sweeps=40):
-    """Relaxation ``min(1, 1.9 / lambda_max)`` from a power-iteration estimate of ``D^-1 K``.
-
-    ``D^-1 K`` is similar to a symmetric positive definite matrix, so its eigenvalues are real
-    and positive and Jacobi converges for ``omega < 2 / lambda_max``; the 5 % margin (1.9 for 2)
-    and a 5 % increase of the estimate guard against its slight underestimate.
-    """
-    v = np.random.default_rng(0).standard_normal(kff.shape[0])
-    lam = 1.0
-    for _ in range(sweeps):
-        w = precond(kff @ v)
-        lam = float(np.linalg.norm(w) / np.linalg.norm(v))
-        v = w / np.linalg.norm(w)
-    return min(1.0, 1.9 / (1.05 * lam))

@@ -1,0 +1,143 @@
+"""Iterative solvers of the spring analogy: block-Jacobi and block-Jacobi-preconditioned CG."""
+
+import numpy as np
+import scipy.sparse.linalg as spla
+
+__all__ = ["block_diagonal_inverse", "block_jacobi", "block_jacobi_cg"]
+
+
+def block_diagonal_inverse(kff, dim):
+    """Return ``v -> D^-1 v`` for the ``dim x dim`` diagonal blocks ``D`` of ``kff``.
+
+    Parameters
+    ----------
+    kff : (m, m) sparse matrix
+        Stiffness of the free dofs, point-major.
+    dim : int
+        Block size.
+
+    Returns
+    -------
+    callable
+        The preconditioner.
+    """
+    nf = kff.shape[0] // dim
+    diag = np.zeros((nf, dim, dim))
+    for p in range(dim):
+        for q in range(dim):
+            diag[:, p, q] = kff[np.arange(p, kff.shape[0], dim),
+                                np.arange(q, kff.shape[0], dim)].A1
+    dinv = np.linalg.inv(diag)
+
+    def precond(v):
+        return np.einsum("nij,nj->ni", dinv, v.reshape(nf, dim)).ravel()
+
+    return precond
+
+
+def block_jacobi_cg(kff, rhs, u, dim, max_iter, tol):
+    """Conjugate gradients on ``kff u = rhs`` preconditioned by the block-Jacobi step.
+
+    Parameters
+    ----------
+    kff : (m, m) sparse matrix
+        Symmetric positive definite.
+    rhs, u : (m,) ndarray
+        Right-hand side and initial guess.
+    dim : int
+        Block size.
+    max_iter : int
+        Iteration limit.
+    tol : float
+        Relative residual to reach.
+
+    Returns
+    -------
+    u : (m,) ndarray
+    iterations : int
+    residual : float
+        Relative.
+    converged : bool
+    """
+    if kff.shape[0] == 0:
+        return u, 0, 0.0, True
+    precond = block_diagonal_inverse(kff, dim)
+    m = spla.LinearOperator(kff.shape, matvec=precond, dtype=float)
+    count = [0]
+
+    def callback(_):
+        count[0] += 1
+
+    u, info = spla.cg(kff, rhs, x0=u, rtol=tol, atol=0.0, maxiter=max_iter, M=m,
+                      callback=callback)
+    r0 = np.linalg.norm(rhs) if np.linalg.norm(rhs) > 0 else 1.0
+    res = float(np.linalg.norm(rhs - kff @ u) / r0)
+    return u, count[0], res, info == 0
+
+
+def block_jacobi(kff, rhs, u, dim, max_iter, tol, omega):
+    """Relaxed block-Jacobi iteration for ``kff u = rhs`` with ``dim x dim`` diagonal blocks.
+
+    Parameters
+    ----------
+    kff : (m, m) sparse matrix
+        Symmetric positive definite.
+    rhs, u : (m,) ndarray
+        Right-hand side and initial guess.
+    dim : int
+        Block size.
+    max_iter : int
+        Sweep limit.
+    tol : float
+        Relative residual to reach.
+    omega : float or None
+        Relaxation (None: from a power-iteration estimate).
+
+    Returns
+    -------
+    u : (m,) ndarray
+    iterations : int
+    residual : float
+        Relative.
+    converged : bool
+    """
+    nf = kff.shape[0] // dim
+    if nf == 0:
+        return u, 0, 0.0, True
+    precond = block_diagonal_inverse(kff, dim)
+
+    if omega is None:
+        omega = _auto_relaxation(kff, precond)
+    r = rhs - kff @ u
+    r0 = np.linalg.norm(rhs) if np.linalg.norm(rhs) > 0 else 1.0
+    res = np.linalg.norm(r) / r0
+    it = 0
+    while res > tol and it < max_iter:
+        u = u + omega * precond(r)
+        r = rhs - kff @ u
+        it += 1
+        if it % 10 == 0 or it == max_iter:
+            res = np.linalg.norm(r) / r0
+            if not np.isfinite(res) or res > 1e8:
+                raise FloatingPointError(
+                    f"Jacobi iteration diverged after {it} sweeps (relative residual {res:.3e}); "
+                    "lower the relaxation factor"
+                )
+    res = np.linalg.norm(r) / r0
+    return u, it, float(res), bool(res <= tol)
+
+
+def _auto_relaxation(kff, precond, sweeps=40):
+    """Relaxation ``min(1, 1.9 / lambda_max)`` from a power-iteration estimate of ``D^-1 K``.
+
+    ``D^-1 K`` is similar to a symmetric positive definite matrix, so its eigenvalues are real
+    and positive and Jacobi converges for ``omega < 2 / lambda_max``; the 5 % margin (1.9 for 2)
+    and a 5 % increase of the estimate guard against its slight underestimate.
+    """
+    v = np.random.default_rng(0).standard_normal(kff.shape[0])
+    lam = 1.0
+    for _ in range(sweeps):
+        w = precond(kff @ v)
+        lam = float(np.linalg.norm(w) / np.linalg.norm(v))
+        v = w / np.linalg.norm(w)
+    return min(1.0, 1.9 / (1.05 * lam))
