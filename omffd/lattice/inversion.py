@@ -44,11 +44,13 @@ def _newton(lattice, points, start, lo=-0.5, hi=1.5):
         step[bad] = 0.0
         big = np.abs(step).max(axis=1)
         scale = np.where(big > 0.25, 0.25 / np.maximum(big, 1e-300), 1.0)
-        ua = np.clip(ua - step * scale[:, None], lo, hi)
-        u[active] = ua
+        new = np.clip(ua - step * scale[:, None], lo, hi)
+        u[active] = new
         done = (big <= _TOL) & ~bad
+        # held on the bound by a step that points out of it: no root inside, stop there
+        stalled = (np.abs(new - ua).max(axis=1) <= _TOL) & ~done
         conv[active[done]] = True
-        active = active[~done & ~bad]
+        active = active[~done & ~bad & ~stalled]
     return u, conv
 
 
@@ -80,23 +82,29 @@ def invert_map(lattice, points):
     npt = points.shape[0]
     params = np.empty((npt, lattice.dim))
     conv = np.zeros(npt, dtype=bool)
+    coarse = None
     for per_span in (4, 16):
         todo = np.flatnonzero(~conv)
         if todo.size == 0:
             break
         samples = _sample_params(lattice, per_span)
         tree = cKDTree(lattice.evaluate(samples))
+        coarse = coarse or (samples, tree)
         for s in range(0, todo.size, _CHUNK):
             sel = todo[s : s + _CHUNK]
             _, near = tree.query(points[sel])
             u, c = _newton(lattice, points[sel], samples[near])
             params[sel] = u
             conv[sel] = c
+    # a point that converged outside [0, 1] may have a second preimage inside; only points
+    # within the control net's bounding box can (the map is a convex combination there)
+    lo, hi = lattice.bounds
+    pad = 1e-12 * lattice.size
     out = np.flatnonzero(conv & ((params.min(axis=1) < -_INSIDE_TOL)
-                                 | (params.max(axis=1) > 1 + _INSIDE_TOL)))
-    if out.size:  # a second preimage inside [0, 1]?
-        samples = _sample_params(lattice, 16)
-        tree = cKDTree(lattice.evaluate(samples))
+                                 | (params.max(axis=1) > 1 + _INSIDE_TOL))
+                         & np.all((points >= lo - pad) & (points <= hi + pad), axis=1))
+    if out.size:
+        samples, tree = coarse
         for s in range(0, out.size, _CHUNK):
             sel = out[s : s + _CHUNK]
             _, near = tree.query(points[sel])
