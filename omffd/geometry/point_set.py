@@ -1,0 +1,160 @@
+"""A point set of a geometry: each point owned by the innermost lattice that contains it."""
+
+import numpy as np
+
+__all__ = ["PointSet"]
+
+_OUTSIDE = ("fixed", "error")
+_GRAD_CHUNK = 32768
+
+
+class PointSet:
+    """Points embedded in the lattices of a geometry, each owned by one lattice.
+
+    A point belongs to the innermost (deepest nested) lattice that contains it; among
+    lattices of equal depth, to the first one added. It moves with its lattice and with every
+    ancestor of it that contains it, ``x = x_0 + sum_l b_l(x_0) dP_l`` over that chain: the
+    parent's motion is exactly the one the point would have without the child, and the
+    child's own displacement comes on top (see :class:`~omffd.geometry.LatticeBlock`). Points
+    in no lattice stay fixed (``outside="fixed"``) or are an error (``outside="error"``).
+
+    Parameters
+    ----------
+    points : (N, 3) array_like
+        Undeformed coordinates (copied, read-only).
+    blocks : sequence of LatticeBlock
+        The lattices, in the order they were added.
+    outside : {"fixed", "error"}
+    name : str
+        For error messages.
+
+    Attributes
+    ----------
+    owner : (N,) int ndarray
+        Index into ``blocks`` of each point's lattice, -1 for points that stay fixed.
+    parts : list of (int, (k,) int ndarray, Embedding)
+        Per lattice that moves points: its index, the point indices (owned by it or by a
+        lattice nested in it), their embedding in it.
+    """
+
+    def __init__(self, points, blocks, outside="fixed", name="points"):
+        if outside not in _OUTSIDE:
+            raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+        pts = np.array(points, dtype=float)
+        if pts.ndim == 1 and pts.size % 3 == 0:
+            pts = pts.reshape(-1, 3)
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise ValueError(f"point set {name!r} must have shape (N, 3) or (3 N,), got "
+                             f"{np.shape(points)}")
+        if not np.all(np.isfinite(pts)):
+            bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))[:10]
+            raise ValueError(f"point set {name!r}: points {bad.tolist()} are not finite")
+        pts.setflags(write=False)
+        self.points, self.name = pts, name
+        n = pts.shape[0]
+        owner = np.full(n, -1)
+        depth = np.full(n, -1)
+        inside = []
+        for b, block in enumerate(blocks):
+            # the lattice lies in the convex hull of its control points: only points in
+            # their bounding box need locating
+            lo, hi = block.lattice.bounds
+            pad = 1e-9 * block.lattice.size
+            cand = np.flatnonzero(np.all((pts >= lo - pad) & (pts <= hi + pad), axis=1))
+            mask = np.zeros(n, dtype=bool)
+            if cand.size:
+                mask[cand[block.lattice.locate(pts[cand], outside="fixed")[2]]] = True
+            inside.append(mask)
+            take = mask & (block.depth > depth)
+            owner[take] = b
+            depth[take] = block.depth
+        if outside == "error" and np.any(owner < 0):
+            bad = np.flatnonzero(owner < 0)
+            raise ValueError(f"point set {name!r}: {bad.size} of {n} points lie in "
+                             f"no lattice (outside='error'); first indices: {bad[:10].tolist()}")
+        self.owner = owner
+        index = {id(block): b for b, block in enumerate(blocks)}
+        chain = []  # the lattices each lattice's points move with: itself and its ancestors
+        for block in blocks:
+            links, up = [], block
+            while up is not None:
+                links.append(index[id(up)])
+                up = up.parent
+            chain.append(links)
+        self.parts, self._alone = [], []
+        for b, block in enumerate(blocks):
+            subtree = [c for c in range(len(blocks)) if b in chain[c]]
+            idx = np.flatnonzero(inside[b] & np.isin(owner, subtree))
+            if idx.size:
+                self.parts.append((b, idx, block.lattice.embed(pts[idx], outside="fixed")))
+                self._alone.append(block.parent is None and bool(np.all(owner[idx] == b)))
+
+    @property
+    def n_points(self):
+        """Number of points ``N``."""
+        return self.points.shape[0]
+
+    def displacement(self, dps):
+        """Return the point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
+        out = np.zeros(self.points.shape)
+        for b, idx, emb in self.parts:
+            out[idx] += emb.displacement(dps[b])
+        return out
+
+    def coordinates(self, dps):
+        """Return the deformed coordinates (N, 3)."""
+        out = self.points.copy()  # the points outside every lattice stay
+        for (b, idx, emb), alone in zip(self.parts, self._alone):
+            if alone:  # points that move with this lattice only: one pass
+                out[idx] = emb.deform(dps[b])
+            else:
+                out[idx] += emb.displacement(dps[b])
+        return out
+
+    def transpose(self, cot):
+        """``b^T`` applied per lattice: cotangents (N, 3) -> {b: (n_b, 3)}."""
+        cot = np.asarray(cot, dtype=float).reshape(self.points.shape)
+        return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self.parts}
+
+    def deformation_gradient(self, dps):
+        """Return ``dx / dx_0`` per point, (N, 3, 3): identity plus the displacement gradient.
+
+        Moving an undeformed point moves its parametric coordinates, so its deformed position
+        changes by ``(I + sum_k dP_k (x) grad b_k(x_0)) dx_0`` (the gradients of Eq. (25)).
+        Without damping this is ``(dx'/dU) (dx/dU)^-1``, the Jacobians of the deformed and
+        the original lattice maps (sum-factorized); with damping the blending gradients are
+        summed directly.
+        """
+        out = np.broadcast_to(np.eye(3), (self.n_points, 3, 3)).copy()
+        for b, idx, emb in self.parts:
+            space = emb.space
+            dp = np.asarray(dps[b], dtype=float)
+            moved = None
+            if space.damping is None:
+                try:
+                    moved = type(space)(space.control_points + dp.reshape(
+                        space.control_points.shape), degree=space.degree, basis=space.basis,
+                        knots=None if space.basis == "bernstein" else [
+                            bb.knots for bb in space.bases])
+                except ValueError:  # an inverted deformed net: sum the gradients instead
+                    moved = None
+            for a in range(0, idx.size, _GRAD_CHUNK):
+                sl = slice(a, a + _GRAD_CHUNK)
+                par = emb.params[sl]
+                if moved is not None:
+                    jd = moved.map_and_jacobian(par)[1]
+                    j0 = space.jacobian(par)
+                    gu = np.linalg.solve(j0.transpose(0, 2, 1), jd.transpose(0, 2, 1))
+                    gu = gu.transpose(0, 2, 1) - np.eye(3)
+                else:
+                    cols, _, grads = space.shape_functions(par, grad=True)
+                    # grad u [n, i, j] = sum_m dP[cols[n, m], i] db_m/dx_j
+                    gu = np.einsum("nmi,nmj->nij", dp[cols], grads)
+                gu[~emb.inside[sl]] = 0.0
+                out[idx[sl]] += gu
+        return out
+
+    def __repr__(self):
+        """Return a short description."""
+        return (f"PointSet({self.name!r}, N={self.n_points}, "
+                f"fixed={int(np.count_nonzero(self.owner < 0))})")
