@@ -85,7 +85,7 @@ def main():
     out["peak_mb_after_full_mode"] = _peak_mb()
 
     prob = om.Problem()
-    prob.model.add_subsystem("ffd", FFDGroup(lattice=lat, manipulation=dm, points={"mesh": emb}),
+    prob.model.add_subsystem("ffd", FFDGroup(space=lat, manipulation=dm, points={"mesh": emb}),
                              promotes=["*"])
     prob.model.add_subsystem("obj", WeightedZSumComp(weights=weights), promotes=["*"])
     prob.model.add_design_var("pilot_disp")

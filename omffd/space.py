@@ -9,8 +9,9 @@ OpenMDAO components (:mod:`omffd.om`) work on a space through the members listed
 nothing else, so they have no FFD or RBF branches of their own.
 
 - :class:`Space` -- the abstract base class that ``Lattice`` and ``RBFSpace`` derive from;
-- :class:`SpaceEmbedding` -- the protocol of what ``space.embed(points)`` returns
-  (:class:`omffd.Embedding`, :class:`omffd.rbf.RBFEmbedding`).
+- :data:`SpaceEmbedding` -- what ``space.embed(points)`` returns: the abstract base
+  :class:`omffd.embedding.BaseEmbedding` of :class:`omffd.Embedding` and
+  :class:`omffd.rbf.RBFEmbedding`.
 
 A member a kind of space cannot offer raises a ``ValueError`` that says what to use instead
 (an RBF space has no lattice faces to freeze and no box to integrate over), so callers never
@@ -26,11 +27,17 @@ Examples
 """
 
 import abc
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from omffd.embedding import BaseEmbedding
+
 __all__ = ["Space", "SpaceEmbedding", "check_points"]
+
+#: What :meth:`Space.embed` returns: the abstract base of every embedding
+#: (:class:`omffd.embedding.BaseEmbedding`; ``isinstance`` checks the class, never
+#: evaluates a member, so it cannot assemble a large blending matrix).
+SpaceEmbedding = BaseEmbedding
 
 
 class Space(abc.ABC):
@@ -173,116 +180,6 @@ class Space(abc.ABC):
         if not np.all(np.isfinite(dP)):
             raise ValueError("dP must be finite")
         return dP
-
-
-@runtime_checkable
-class SpaceEmbedding(Protocol):
-    """What :meth:`Space.embed` returns: points with their blending matrix ``b`` (N x n).
-
-    ``isinstance(obj, SpaceEmbedding)`` checks that ``obj`` has these members. It is a
-    protocol, never instantiated.
-
-    Parameters
-    ----------
-    *args, **kwargs
-        Not used: embeddings are built by :meth:`Space.embed`.
-
-    Attributes
-    ----------
-    space : Space
-        The space the points are embedded in.
-    points : (N, dim) ndarray
-        The undeformed points (read-only).
-    params : (N, dim) ndarray
-        Their coordinates in the space (read-only).
-    inside : (N,) bool ndarray
-        Which points move; the others keep their place.
-    n_outside : int
-        Number of points that do not move.
-    n_points : int
-        ``N``.
-    shape : tuple of int
-        ``(N, n)``, the shape of ``b``.
-    blending : scipy.sparse.csr_matrix
-        ``b`` itself (built on demand; may be refused for a dense ``b`` of many points).
-    blending_nnz : int
-        Number of entries of ``b`` (without building it).
-    """
-
-    space: Space
-    points: np.ndarray
-    params: np.ndarray
-    inside: np.ndarray
-    n_outside: int
-
-    @property
-    def n_points(self):
-        """Number of points ``N``."""
-
-    @property
-    def shape(self):
-        """The shape ``(N, n)`` of ``b``."""
-
-    @property
-    def blending(self):
-        """The blending matrix ``b``, (N, n) scipy CSR."""
-
-    @property
-    def blending_nnz(self):
-        """Number of entries of ``b``."""
-
-    def displacement(self, dP):
-        """Return ``b dP``, the displacement of every point.
-
-        Parameters
-        ----------
-        dP : (n, dim) array_like
-            Control point displacements.
-
-        Returns
-        -------
-        (N, dim) ndarray
-        """
-
-    def deform(self, dP):
-        """Return the deformed points ``x + b dP``.
-
-        Parameters
-        ----------
-        dP : (n, dim) array_like
-            Control point displacements.
-
-        Returns
-        -------
-        (N, dim) ndarray
-        """
-
-    def rmatvec(self, v):
-        """Return ``b^T v``, the reverse product (adjoints).
-
-        Parameters
-        ----------
-        v : (N, k) array_like
-            Values at the points.
-
-        Returns
-        -------
-        (n, k) ndarray
-        """
-
-    def blending_gradient(self, physical=True):
-        """Return the derivatives ``d b / d x_k`` (or ``d b / d U_k``), one per direction.
-
-        Parameters
-        ----------
-        physical : bool
-            With respect to the physical coordinates (else the parametric ones).
-
-        Returns
-        -------
-        list of scipy.sparse.csr_matrix
-            ``dim`` matrices (N, n).
-        """
 
 
 def check_points(points, dim, name="points"):

@@ -1,6 +1,7 @@
 """The package rule: every subpackage re-exports its public names, lazily, without clashes."""
 
 import importlib
+import inspect
 import pathlib
 import pkgutil
 import subprocess
@@ -9,8 +10,10 @@ import sys
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-PACKAGES = ["omffd", "omffd.basis", "omffd.lattice", "omffd.manipulation", "omffd.mesh",
-            "omffd.rbf", "omffd.om"]
+#: every package of omffd, found on disk (a new subpackage is checked without being listed)
+PACKAGES = ["omffd"] + sorted(
+    "omffd." + ".".join(p.relative_to(ROOT / "omffd").parent.parts)
+    for p in (ROOT / "omffd").rglob("__init__.py") if p.parent != ROOT / "omffd")
 
 
 def run(code):
@@ -23,12 +26,13 @@ def run(code):
 @pytest.mark.parametrize("name", PACKAGES)
 def test_every_public_name_resolves_to_the_object_of_its_module(name):
     pkg = importlib.import_module(name)
-    assert pkg.__all__ and set(pkg.__all__) - {"__version__"} <= set(dir(pkg))
+    assert isinstance(pkg.__all__, list)
+    assert set(pkg.__all__) - {"__version__"} <= set(dir(pkg))
     for public in pkg.__all__:
         if public == "__version__":
             continue
         obj = getattr(pkg, public)
-        home = getattr(obj, "__module__", None)
+        home = obj.__module__ if inspect.isclass(obj) or inspect.isfunction(obj) else None
         if home is not None:  # classes and functions: the object of the defining module
             assert getattr(importlib.import_module(home), public) is obj
 

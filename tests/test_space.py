@@ -85,3 +85,14 @@ def test_no_public_signature_has_a_private_keyword():
                 omffd.RBFSpace):
         params = inspect.signature(cls).parameters
         assert not [p for p in params if p.startswith("_")], cls
+
+
+def test_embedding_interface_check_never_assembles_the_blending(monkeypatch):
+    # a runtime Protocol's isinstance evaluates every member, which assembled b (gigabytes at
+    # millions of points, or an error for dense RBF blending); the ABC check reads no member
+    lat = omffd.Lattice.box([0, 0, 0], [1, 1, 1], (6, 6, 6))
+    monkeypatch.setattr(omffd.Embedding, "csr_budget", 0)
+    emb = lat.embed(np.random.default_rng(0).uniform(0.1, 0.9, (500, 3)))
+    assert emb.storage == "factored"
+    assert isinstance(emb, SpaceEmbedding)
+    assert emb.storage == "factored"

@@ -11,7 +11,7 @@
 Every public name is importable from here; modules are imported on first use.
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
 _MODULES = {
     "omffd.cases.airfoil": ("AirfoilCaseResult", "rigid_deviation", "section3_airfoil"),
@@ -26,16 +26,5 @@ _MODULES = {
 }
 _LAZY = {name: module for module, names in _MODULES.items() for name in names}
 
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import a public name's module on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.cases' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names and the submodules."""
-    return __all__ + [m.rsplit(".", 1)[1] for m in _MODULES]
+__all__, __getattr__, __dir__ = lazy_namespace(
+    __name__, _LAZY, submodules=[m.rsplit(".", 1)[1] for m in _MODULES])

@@ -11,7 +11,7 @@
   ``DVConstraints``), on a closed triangulated surface.
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
 _LAZY = {
     "CustomVariable": "omffd.geometry.custom_variable",
@@ -29,16 +29,6 @@ _LAZY = {
     "ray_intersections": "omffd.geometry.ray_cast",
 }
 
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import the public names on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.geometry' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names."""
-    return __all__
+__all__, __getattr__, __dir__ = lazy_namespace(
+    __name__, _LAZY,
+    submodules=sorted({m.rsplit(".", 1)[1] for m in _LAZY.values()}))

@@ -12,7 +12,7 @@ and meshio (the ``mesh`` extra) is needed only by the meshio functions.
 - :mod:`omffd.io.atomic_file`: :class:`AtomicFile`, :func:`check_writable`.
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
 _LAZY = {
     "AtomicFile": "omffd.io.atomic_file",
@@ -28,17 +28,6 @@ _LAZY = {
     "mesh_format": "omffd.io.meshio_io",
 }
 
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import a public name's module on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.io' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names and the submodules."""
-    return __all__ + ["atomic_file", "meshio_io", "plot3d", "plot3d_grid", "plot3d_reader",
-                      "plot3d_writer"]
+__all__, __getattr__, __dir__ = lazy_namespace(
+    __name__, _LAZY,
+    submodules=sorted({m.rsplit(".", 1)[1] for m in _LAZY.values()} | {"plot3d"}))

@@ -9,21 +9,11 @@
 models built with :class:`mphys.Multipoint`; the component itself needs only OpenMDAO.
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
 _LAZY = {"GeometryBuilder": "omffd.mphys.geometry_builder",
          "MPhysGeometry": "omffd.mphys.mphys_geometry"}
 
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import the public names on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.mphys' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names."""
-    return __all__
+__all__, __getattr__, __dir__ = lazy_namespace(
+    __name__, _LAZY,
+    submodules=sorted({m.rsplit(".", 1)[1] for m in _LAZY.values()}))

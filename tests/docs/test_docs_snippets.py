@@ -37,20 +37,8 @@ _PYTHON = {"python", "python3", "py", "py3", "default", "pycon3"}
 _OPT_OUT = re.compile(r"^#\s*not run:(.*)$")
 
 #: Blocks known to fail, by (file, a text the block contains) -> reason. Non-strict xfail: a
-#: fixed page shows XPASS. Pages owned by other engineers this session; not edited here.
-#: (The docs/opt.rst blocks failed too until the opt engineer's fix was merged.)
-KNOWN_FAILURES = {
-    ("docs/guide.rst", "curvilinear = omffd.Lattice(control_points)"):
-        "guide.rst (core engineer's page): a fragment, NameError: control_points (and "
-        "lattice.xyz does not exist)",
-    ("docs/guide.rst", "emb = box.embed(points)"):
-        "guide.rst (core engineer's page): a fragment, NameError: points (dP, v undefined too)",
-    ("docs/guide.rst", "dm = omffd.DirectManipulation(box, pilots"):
-        "guide.rst (core engineer's page): a fragment, NameError: pilots (dX, emb too)",
-    ("docs/guide.rst", "dm2, dX2 = dm.enrich(new_pilots, dX)"):
-        "guide.rst (core engineer's page): NameError: dm (the previous block fails), "
-        "new_pilots undefined",
-}
+#: fixed page shows XPASS, and the entry is then removed. None today.
+KNOWN_FAILURES = {}
 
 
 class Block:
