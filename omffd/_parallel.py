@@ -1,4 +1,9 @@
-"""Two-thread loops over independent pieces of work (internal)."""
+"""Two-thread loops over independent pieces of work (internal).
+
+The number of threads is ``min(2, cores)``, or fewer when held down: by the environment
+variable ``OMFFD_NUM_THREADS`` (read at each call) or by :func:`omffd.parallel.thread_limit`
+(one thread per MPI rank when the ranks share the cores).
+"""
 
 import os
 import threading
@@ -6,15 +11,34 @@ from concurrent.futures import ThreadPoolExecutor
 
 from threadpoolctl import ThreadpoolController
 
-__all__ = ["parallel", "workers"]
+__all__ = ["parallel", "set_limit", "workers"]
 
-_STATE = {"controller": None, "pool": None}
+_STATE = {"controller": None, "pool": None, "limit": None}
 _LOCK = threading.Lock()
 
 
+def _env_limit():
+    value = os.environ.get("OMFFD_NUM_THREADS", "")
+    try:
+        return max(1, int(value)) if value.strip() else None
+    except ValueError:
+        return None
+
+
 def workers():
-    """Return the number of threads :func:`parallel` uses (2, or 1 on one core)."""
-    return min(2, os.cpu_count() or 1)
+    """Return the number of threads :func:`parallel` uses (2, or 1 on one core or if held)."""
+    n = min(2, os.cpu_count() or 1)
+    for limit in (_STATE["limit"], _env_limit()):
+        if limit is not None:
+            n = min(n, limit)
+    return n
+
+
+def set_limit(limit):
+    """Hold :func:`workers` to at most ``limit`` threads (None: no limit); return the old one."""
+    old = _STATE["limit"]
+    _STATE["limit"] = limit
+    return old
 
 
 def _pool():

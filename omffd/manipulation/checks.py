@@ -15,6 +15,7 @@ from omffd.manipulation.constraints.base import GeometricConstraint
 from omffd.manipulation.constraints.linear import LinearConstraint
 from omffd.manipulation.energy import EnergyDomain
 from omffd.manipulation.stiffness import assemble_stiffness, check_poisson
+from omffd.parallel.communicator import allreduce_sum, collective, is_parallel
 from omffd.space import Space
 
 __all__ = ["ManipulationOptions", "assemble_energy", "check_coincident", "check_mask",
@@ -296,6 +297,11 @@ def assemble_energy(space, options):
     Returns
     -------
     (n*dim, n*dim) ndarray or sparse matrix
+        With a communicator on the energy domain, the sum of every rank's share (Eq. (39)
+        over all the ranks' points), the same on every rank.
     """
+    comm = options.energy.comm
     params, weights = options.energy.integration(space)
-    return assemble_stiffness(space, params, weights, options.poisson)
+    with collective(comm, "assembling the stiffness matrix"):
+        k = assemble_stiffness(space, params, weights, options.poisson)
+    return allreduce_sum(k, comm) if is_parallel(comm) else k

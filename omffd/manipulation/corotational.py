@@ -32,6 +32,7 @@ from omffd.manipulation.corotational_tangent import (
 )
 from omffd.manipulation.direct_manipulation import DirectManipulation
 from omffd.manipulation.stiffness import lame_constants
+from omffd.parallel.communicator import allreduce_sum, is_parallel
 
 __all__ = ["CorotationalManipulation"]
 
@@ -52,7 +53,10 @@ class CorotationalManipulation(Manipulation):
     method : {"physics"}
         Accepted for the signature of :class:`~omffd.DirectManipulation`.
     energy : "box" or EnergyDomain
-        Integration points of the energy, as for :class:`~omffd.DirectManipulation`.
+        Integration points of the energy, as for :class:`~omffd.DirectManipulation`; with a
+        communicator (a partitioned mesh) every iteration sums the ranks' shares of the
+        rotated stiffness and load, and :meth:`solve`, :meth:`energy`, :meth:`gradient`,
+        :meth:`tangent` and :meth:`jacobian` are collective.
     poisson, freeze, fixed, symmetry, constraints, pilot_mask, regularization
         As for :class:`~omffd.DirectManipulation`.
 
@@ -161,10 +165,16 @@ class CorotationalManipulation(Manipulation):
             d = dof[sl.start]
             flat.append((d[:, None] * ndof + d[None, :]).ravel())
             vals.append(kc.ravel())
-        k = np.bincount(np.concatenate(flat), np.concatenate(vals),
+        k = np.bincount(np.concatenate(flat) if flat else np.zeros(0, dtype=np.intp),
+                        np.concatenate(vals) if vals else np.zeros(0),
                         minlength=ndof * ndof).reshape(ndof, ndof)
         load = np.bincount(dof.ravel(), floc.ravel(), minlength=ndof)
-        return 0.5 * (k + k.T), load
+        return self._sum(0.5 * (k + k.T)), self._sum(load)
+
+    def _sum(self, share):
+        """Return the sum over the ranks of a partitioned energy domain (serial: the share)."""
+        comm = self._linear.comm
+        return allreduce_sum(share, comm) if is_parallel(comm) else share
 
     def step(self, dP, dX, dV=None):
         """One fixed-point step: the minimizer with the rotations of ``dP`` frozen.
@@ -242,7 +252,7 @@ class CorotationalManipulation(Manipulation):
         lam, mu = self._lame
         dens = 0.5 * (lam * np.trace(eps, axis1=1, axis2=2) ** 2
                       + 2 * mu * np.einsum("iab,iab->i", eps, eps))
-        return float(self._weights @ dens)
+        return float(self._sum(np.array([self._weights @ dens]))[0])
 
     def gradient(self, dP):
         """Gradient of :meth:`energy` with respect to ``dP.ravel()``.
@@ -276,8 +286,8 @@ class CorotationalManipulation(Manipulation):
         (n*dim, n*dim) ndarray
             ``d2 E / d dP^2``, point-major dofs.
         """
-        return tangent_stiffness(self.space.check_dp(dP), self._idx, self._grads,
-                                 self._weights, self._starts, *self._lame)
+        return self._sum(tangent_stiffness(self.space.check_dp(dP), self._idx, self._grads,
+                                           self._weights, self._starts, *self._lame))
 
     def jacobian(self, dX, dV=None):
         """Exact ``d(dP.ravel()) / d(dX.ravel())`` at ``dX``.

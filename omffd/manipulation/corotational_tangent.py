@@ -127,6 +127,8 @@ def tangent_stiffness(dP, idx, grads, weights, starts, lam, mu):
         d = dof[sl.start]
         flat.append((d[:, None] * ndof + d[None, :]).ravel())
         vals.append(kc.ravel())
+    if not flat:  # no integration point (a rank of a partitioned mesh may have none)
+        return np.zeros((ndof, ndof))
     k = np.bincount(np.concatenate(flat), np.concatenate(vals),
                     minlength=ndof * ndof).reshape(ndof, ndof)
     return 0.5 * (k + k.T)

@@ -24,6 +24,7 @@ from omffd.manipulation.system import (
     rhs_values,
     scaled_hessian,
 )
+from omffd.parallel.communicator import check_same
 
 __all__ = ["DirectManipulation"]
 
@@ -133,6 +134,7 @@ class DirectManipulation(EnergyHooks, Manipulation):
 
     def _embed_pilots(self, pilots, pilot_mask):
         self._pilots = check_pilots(pilots, self.dim)
+        check_same(self._pilots, self._options.energy.comm, "pilots")
         self._pilot_mask = check_mask(pilot_mask, self.q, self.dim)
         self._pilot_embedding = self._space.embed(self._pilots, outside="fixed")
         if self._pilot_embedding.n_outside:
@@ -194,6 +196,11 @@ class DirectManipulation(EnergyHooks, Manipulation):
     def poisson(self):
         """The Poisson ratio of the energy."""
         return self._options.poisson
+
+    @property
+    def comm(self):
+        """The communicator of a partitioned energy domain (``energy.comm``), or None."""
+        return self._options.energy.comm
 
     @property
     def energy(self):

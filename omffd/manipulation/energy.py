@@ -6,6 +6,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from omffd._properties import read_only
+from omffd.parallel.communicator import check_comm, collective, is_parallel
+from omffd.parallel.statistics import global_max, global_median, global_size
 from omffd.space import Space
 
 __all__ = ["EnergyDomain"]
@@ -28,6 +30,15 @@ class EnergyDomain:
 
     ``E_0`` is only a scale of the energy and does not change the solution.
 
+    **Partitioned meshes (MPI).** The point kinds take a communicator ``comm``: each rank
+    gives only its own integration points (its partition of the mesh nodes, every node on
+    exactly one rank), the reference ``V_0`` or ``d_0`` is the median over all ranks, and a
+    manipulation built on the domain sums the ranks' shares of the stiffness matrix
+    (``MPI_Allreduce``; the matrix is ``(n dim)^2`` however large the mesh), so that every rank
+    solves the same small KKT system and gets the serial result to round-off. The
+    constructors and :meth:`integration` are then collective: every rank of ``comm`` calls
+    them.
+
     Parameters
     ----------
     kind : {"box", "points", "mesh_nodes", "distance"}
@@ -38,6 +49,8 @@ class EnergyDomain:
         Their weights ``V_i E_i`` (default 1).
     order : int, optional
         Gauss points per direction per cell (``"box"`` only).
+    comm : mpi4py.MPI.Intracomm, optional
+        The ranks over which the points are spread (not for ``"box"``); None: serial.
 
     Examples
     --------
@@ -46,7 +59,7 @@ class EnergyDomain:
     >>> params, weights = EnergyDomain.box().integration(lat)
     """
 
-    def __init__(self, kind, points=None, weights=None, order=None):
+    def __init__(self, kind, points=None, weights=None, order=None, comm=None):
         if not isinstance(kind, str) or kind not in _KINDS:
             raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}; build an "
                              "EnergyDomain with EnergyDomain.box(), .points(), .mesh_nodes() "
@@ -56,21 +69,28 @@ class EnergyDomain:
             raise TypeError(f"order must be an int >= 1 or None, got {order!r}")
         if order is not None and order < 1:
             raise ValueError(f"order must be >= 1, got {order!r}")
+        comm = check_comm(comm)
         if kind == "box":
             if points is not None or weights is not None:
                 raise ValueError("an EnergyDomain of kind 'box' takes no points or weights")
+            if comm is not None:
+                raise ValueError("comm applies to energies over points, not to kind 'box' "
+                                 "(every rank integrates the whole lattice)")
             pts = w = None
         else:
             if order is not None:
                 raise ValueError(f"order applies to kind 'box' only, not {kind!r}")
             if points is None:
                 raise ValueError(f"an EnergyDomain of kind {kind!r} needs points")
-            pts = _check_points(points)
-            w = np.ones(pts.shape[0]) if weights is None else _check_weights(weights,
-                                                                             pts.shape[0])
+            with collective(comm, f"EnergyDomain {kind!r}"):
+                pts = _check_points(points)
+                w = np.ones(pts.shape[0]) if weights is None else _check_weights(weights,
+                                                                                 pts.shape[0])
+            _check_same_dimension(pts, comm)
             pts.setflags(write=False)
             w.setflags(write=False)
         self._kind, self._points, self._weights, self._order = kind, pts, w, order
+        self._comm = comm
 
     kind = read_only("_kind", 'The kind: ``"box"``, ``"points"``, ``"mesh_nodes"`` or '
                               '``"distance"``.')
@@ -79,6 +99,8 @@ class EnergyDomain:
     integration_weights = read_only("_weights", "Their weights ``V_i E_i``, (M,) (read-only), "
                                                 "or None for the box.")
     order = read_only("_order", "Gauss points per direction per cell of the box, or None.")
+    comm = read_only("_comm", "The communicator over which the points are spread, or None "
+                              "(serial).")
 
     @classmethod
     def box(cls, order=None):
@@ -96,83 +118,107 @@ class EnergyDomain:
         return cls("box", order=order)
 
     @classmethod
-    def points(cls, points, weights=None):
+    def points(cls, points, weights=None, comm=None):
         """Integration points with weights (Eqs. (33), (36), (39) with uniform ``E``).
 
         Parameters
         ----------
         points : (M, dim) array_like
-            Integration points; those outside the space are ignored.
+            Integration points (this rank's, with ``comm``); those outside the space are
+            ignored.
         weights : (M,) array_like, optional
             Weights ``V_i E_i`` (default 1).
+        comm : mpi4py.MPI.Intracomm, optional
+            The ranks over which the points are spread.
 
         Returns
         -------
         EnergyDomain
         """
-        return cls("points", points, weights)
+        return cls("points", points, weights, comm=comm)
 
     @classmethod
-    def mesh_nodes(cls, points, volumes, p=1.0, v0=None):
+    def mesh_nodes(cls, points, volumes, p=1.0, v0=None, comm=None):
         """Mesh nodes with control volumes and ``E_i = (V_0 / V_i)^p`` (Eqs. (38), (39)).
 
         Parameters
         ----------
         points : (M, dim) array_like
-            Mesh nodes.
+            Mesh nodes (this rank's partition, with ``comm``).
         volumes : (M,) array_like
             Control volume (area in 2-D) of each node, positive.
         p : float
             Stiffness exponent: 0 uniform, > 0 small cells stiffer (about 1 is robust).
         v0 : float, optional
-            Reference volume (default the median); only scales the energy.
+            Reference volume (default the median over all nodes, all ranks); only scales
+            the energy.
+        comm : mpi4py.MPI.Intracomm, optional
+            The ranks over which the nodes are spread.
 
         Returns
         -------
         EnergyDomain
         """
-        pts = _check_points(points)
-        vol = _check_weights(volumes, pts.shape[0], name="volumes", positive=True)
-        p = _check_real(p, "p")
-        v0 = float(np.median(vol)) if v0 is None else _check_real(v0, "v0")
-        if not v0 > 0:
-            raise ValueError(f"v0 must be positive, got {v0!r}")
-        return cls("mesh_nodes", pts, vol * (v0 / vol) ** p)
+        comm = check_comm(comm)
+        with collective(comm, "EnergyDomain.mesh_nodes"):
+            pts = _check_points(points)
+            vol = _check_weights(volumes, pts.shape[0], name="volumes", positive=True)
+            p = _check_real(p, "p")
+            if v0 is not None:
+                v0 = _check_real(v0, "v0")
+                if not v0 > 0:
+                    raise ValueError(f"v0 must be positive, got {v0!r}")
+        if v0 is None:
+            if global_size(pts.shape[0], comm) == 0:  # the same on every rank
+                raise ValueError("EnergyDomain.mesh_nodes needs at least one node")
+            v0 = global_median(vol, comm)
+        return cls("mesh_nodes", pts, vol * (v0 / vol) ** p, comm=comm)
 
     @classmethod
-    def distance(cls, points, weights, object_points, p=1.0, d0=None):
+    def distance(cls, points, weights, object_points, p=1.0, d0=None, comm=None):
         """Points with weights and ``E_i = (d_0 / d_i)^p`` by distance to an object (Eq. (40)).
 
         Parameters
         ----------
         points : (M, dim) array_like
-            Integration points (e.g. uniformly distributed in the lattice).
+            Integration points (e.g. uniformly distributed in the lattice; this rank's, with
+            ``comm``).
         weights : (M,) array_like
             Volume weights.
         object_points : (K, dim) array_like
-            Points sampling the object surface; ``d_i`` is the distance to the nearest one,
-            floored at 1e-3 of the largest distance so that ``E_i`` stays finite.
+            Points sampling the object surface (all of them, on every rank); ``d_i`` is the
+            distance to the nearest one, floored at 1e-3 of the largest distance so that
+            ``E_i`` stays finite.
         p : float
             Stiffness exponent.
         d0 : float, optional
-            Reference distance (default the median); only scales the energy.
+            Reference distance (default the median over all points, all ranks); only scales
+            the energy.
+        comm : mpi4py.MPI.Intracomm, optional
+            The ranks over which the points are spread.
 
         Returns
         -------
         EnergyDomain
         """
-        pts = _check_points(points)
-        w = _check_weights(weights, pts.shape[0])
-        obj = _check_points(object_points, name="object_points")
-        if obj.shape[1] != pts.shape[1]:
-            raise ValueError("object_points must have the same dimension as points")
-        p = _check_real(p, "p")
-        d, _ = cKDTree(obj).query(pts)
-        d = np.maximum(d, 1e-3 * max(d.max(), np.finfo(float).tiny))
-        d0 = float(np.median(d)) if d0 is None else _check_real(d0, "d0")
-        if not d0 > 0:
-            raise ValueError(f"d0 must be positive, got {d0!r}")
-        return cls("distance", pts, w * (d0 / d) ** p)
+        comm = check_comm(comm)
+        with collective(comm, "EnergyDomain.distance"):
+            pts = _check_points(points)
+            w = _check_weights(weights, pts.shape[0])
+            obj = _check_points(object_points, name="object_points")
+            if obj.shape[1] != pts.shape[1]:
+                raise ValueError("object_points must have the same dimension as points")
+            p = _check_real(p, "p")
+            if d0 is not None:
+                d0 = _check_real(d0, "d0")
+                if not d0 > 0:
+                    raise ValueError(f"d0 must be positive, got {d0!r}")
+            d = cKDTree(obj).query(pts)[0] if pts.shape[0] else np.zeros(0)
+        if global_size(pts.shape[0], comm) == 0:  # the same on every rank
+            raise ValueError("EnergyDomain.distance needs at least one point")
+        d = np.maximum(d, 1e-3 * max(global_max(d, comm), np.finfo(float).tiny))
+        d0 = global_median(d, comm) if d0 is None else d0
+        return cls("distance", pts, w * (d0 / d) ** p, comm=comm)
 
     def integration(self, space):
         """Integration points and weights of the energy inside ``space``.
@@ -185,7 +231,8 @@ class EnergyDomain:
         Returns
         -------
         params : (M, dim) ndarray
-            The points in the space's coordinates (:meth:`omffd.space.Space.locate`).
+            The points in the space's coordinates (:meth:`omffd.space.Space.locate`); with
+            a communicator, this rank's points only (possibly none).
         weights : (M,) ndarray
             Their weights; points outside the space are left out.
         """
@@ -194,18 +241,21 @@ class EnergyDomain:
                             f"{type(space).__name__}")
         if self._kind == "box":
             return space.quadrature(self._order)
-        if self._points.shape[1] != space.dim:
+        if self._points.shape[1] != space.dim:  # the same on every rank (checked)
             raise ValueError(
                 f"energy points have dimension {self._points.shape[1]}, the space {space.dim}"
             )
-        _, params, inside = space.locate(self._points, outside="fixed")
-        if not np.any(inside):
+        with collective(self._comm, "locating the energy integration points"):
+            _, params, inside = space.locate(self._points, outside="fixed")
+        if global_size(np.count_nonzero(inside), self._comm) == 0:
             raise ValueError("no energy integration point lies inside the space")
         return params[inside], self._weights[inside]
 
     def __repr__(self):
         """Return a short description."""
         n = "" if self._points is None else f", {self._points.shape[0]} points"
+        if is_parallel(self._comm):
+            n += f" on rank {self._comm.Get_rank()} of {self._comm.Get_size()}"
         return f"EnergyDomain({self._kind!r}{n})"
 
 
@@ -215,6 +265,16 @@ def _check_real(value, name):
     if not np.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return float(value)
+
+
+def _check_same_dimension(pts, comm):
+    """Raise on every rank if the ranks' points do not all have the same dimension."""
+    if not is_parallel(comm):
+        return
+    dims = comm.allgather(pts.shape[1])
+    if len(set(dims)) > 1:
+        raise ValueError(f"points must have the same dimension on every rank, got {dims} "
+                         "(by rank)")
 
 
 def _check_points(points, name="points"):

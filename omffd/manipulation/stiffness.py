@@ -126,24 +126,36 @@ def assemble_stiffness(space, params, weights, poisson=0.25, method="auto"):
     dim = space.dim
     ndof = space.n * dim
     blocks = space.gradient_grams(params, w, method=method)
-    dense = ndof <= _DENSE_LIMIT
+    if ndof <= _DENSE_LIMIT:
+        return _dense_sum(blocks, lam, mu, dim, ndof)
     rows_l, cols_l, data = [], [], []
     for bcols, gram in blocks:
         kc = _stiffness_from_gram(gram, lam, mu)
         ix = (np.asarray(bcols)[:, None] * dim + np.arange(dim)[None, :]).ravel()
-        if dense:
-            rows_l.append((ix[:, None] * ndof + ix[None, :]).ravel())
-        else:
-            rows_l.append(np.repeat(ix, ix.size))
-            cols_l.append(np.tile(ix, ix.size))
+        rows_l.append(np.repeat(ix, ix.size))
+        cols_l.append(np.tile(ix, ix.size))
         data.append(kc.ravel())
-    if dense:
-        flat = np.concatenate(rows_l) if rows_l else np.zeros(0, dtype=np.intp)
-        vals = np.concatenate(data) if data else np.zeros(0)
-        out = np.bincount(flat, vals, minlength=ndof * ndof).reshape(ndof, ndof)
-        return 0.5 * (out + out.T)
     if not data:
         return sp.csr_matrix((ndof, ndof))
     k = sp.csr_matrix((np.concatenate(data), (np.concatenate(rows_l), np.concatenate(cols_l))),
                       shape=(ndof, ndof))
     return (0.5 * (k + k.T)).tocsr()
+
+
+def _dense_sum(blocks, lam, mu, dim, ndof):
+    """Sum the blocks' stiffness into a dense (ndof, ndof) matrix, exactly symmetric.
+
+    Each block is symmetrized before it is added in place at its rows and columns, so that
+    ``K[i, j]`` and ``K[j, i]`` receive the same additions in the same order (no full-size
+    temporaries, no index arrays of all the entries).
+    """
+    out = np.zeros((ndof, ndof))
+    for bcols, gram in blocks:
+        kc = _stiffness_from_gram(gram, lam, mu)
+        kc = 0.5 * (kc + kc.T)
+        ix = (np.asarray(bcols)[:, None] * dim + np.arange(dim)[None, :]).ravel()
+        if np.unique(ix).size == ix.size:
+            out[np.ix_(ix, ix)] += kc
+        else:  # repeated control points in a block: accumulate each occurrence
+            np.add.at(out, (ix[:, None], ix[None, :]), kc)
+    return out

@@ -1,0 +1,201 @@
+"""MPI communicators in omffd: checks, sums over ranks and errors every rank agrees on.
+
+omffd takes an `mpi4py <https://mpi4py.readthedocs.io>`_ communicator wherever work is split
+over the ranks of an MPI job -- an energy integrated over a partitioned mesh
+(:class:`omffd.EnergyDomain`), a distributed point set in OpenMDAO
+(:class:`omffd.om.LatticeToMeshComp` with ``distributed=True``), a batch of samples of the
+surrogate driver. ``None`` (or a communicator of one rank) always means serial, and mpi4py
+is imported only when a communicator is actually given (the ``mpi`` extra:
+``pip install "omffd[mpi]"``).
+
+A collective operation that one rank never reaches blocks the others forever, so checks of
+per-rank data are made *collective* with :func:`collective`: every rank learns that a rank
+failed, and why, and raises.
+"""
+
+import contextlib
+import sys
+
+import numpy as np
+
+__all__ = ["CollectiveError", "allreduce_sum", "check_comm", "check_same", "collective",
+           "import_mpi", "is_parallel"]
+
+
+class CollectiveError(RuntimeError):
+    """Raised on every other rank when a collective step failed on some rank.
+
+    Parameters
+    ----------
+    what : str
+        The step that failed.
+    failures : dict
+        Rank -> message of the exception raised there.
+    """
+
+    def __init__(self, what, failures):
+        self.what = what
+        self.failures = dict(failures)
+        first = min(self.failures)
+        more = f" (and on ranks {sorted(self.failures)[1:]})" if len(self.failures) > 1 else ""
+        super().__init__(f"{what} failed on rank {first}{more}: {self.failures[first]}")
+
+
+def import_mpi():
+    """Return ``mpi4py.MPI``, or raise an ImportError naming the extra to install.
+
+    Returns
+    -------
+    module
+        ``mpi4py.MPI``.
+    """
+    try:
+        from mpi4py import MPI
+    except ImportError as err:
+        raise ImportError("MPI support needs mpi4py: pip install \"omffd[mpi]\" (and an MPI "
+                          "library, e.g. Debian's openmpi-bin libopenmpi-dev)") from err
+    return MPI
+
+
+def check_comm(comm, name="comm"):
+    """Return ``comm`` if it is an mpi4py intra-communicator, None for None, else raise.
+
+    Parameters
+    ----------
+    comm : mpi4py.MPI.Intracomm or None
+        The communicator.
+    name : str
+        Argument name for the message.
+
+    Returns
+    -------
+    mpi4py.MPI.Intracomm or None
+    """
+    if comm is None:
+        return None
+    mpi = sys.modules.get("mpi4py.MPI")  # an MPI communicator means mpi4py is imported
+    if mpi is None or not isinstance(comm, mpi.Intracomm):
+        raise TypeError(f"{name} must be an mpi4py communicator (mpi4py.MPI.Intracomm, e.g. "
+                        f"MPI.COMM_WORLD) or None, got {type(comm).__name__}")
+    return comm
+
+
+def is_parallel(comm):
+    """Whether ``comm`` spans more than one rank (False for None).
+
+    Parameters
+    ----------
+    comm : mpi4py.MPI.Intracomm or None
+        A communicator.
+
+    Returns
+    -------
+    bool
+    """
+    return comm is not None and comm.Get_size() > 1
+
+
+def allreduce_sum(array, comm):
+    """Return the sum over the ranks of ``comm`` of an array of the same shape on every rank.
+
+    Dense arrays are summed by ``MPI_Allreduce`` (in place on a copy); scipy sparse matrices,
+    whose sparsity may differ between ranks, are reduced to rank 0 and broadcast, so every
+    rank gets the same matrix. Serial (``comm`` None or of one rank): a copy of ``array``.
+
+    Parameters
+    ----------
+    array : ndarray or scipy.sparse matrix
+        This rank's share.
+    comm : mpi4py.MPI.Intracomm or None
+        The communicator.
+
+    Returns
+    -------
+    ndarray or scipy.sparse.csr_matrix
+        The sum (a new array).
+
+    Examples
+    --------
+    >>> allreduce_sum(np.ones(3), None)
+    array([1., 1., 1.])
+    """
+    import scipy.sparse as sp
+
+    if sp.issparse(array):
+        if not is_parallel(comm):
+            return sp.csr_matrix(array, copy=True)
+        parts = comm.gather(sp.csr_matrix(array), root=0)
+        total = None
+        if comm.Get_rank() == 0:
+            total = parts[0].copy()
+            for p in parts[1:]:
+                total = total + p
+            total = total.tocsr()
+        return comm.bcast(total, root=0)
+    out = np.array(array, dtype=np.result_type(array, float), copy=True, order="C")
+    if is_parallel(comm):
+        comm.Allreduce(import_mpi().IN_PLACE, out, op=import_mpi().SUM)
+    return out
+
+
+@contextlib.contextmanager
+def collective(comm, what):
+    """Run a block on every rank; if it raises on any rank, every rank raises.
+
+    The rank where the block failed re-raises its own exception; the others raise a
+    :class:`CollectiveError` naming that rank and its message. Use it around per-rank checks
+    that precede a collective operation, so that no rank is left waiting in it.
+
+    Parameters
+    ----------
+    comm : mpi4py.MPI.Intracomm or None
+        The communicator (None: the block runs as it is).
+    what : str
+        What the block does, for the message.
+
+    Examples
+    --------
+    >>> with collective(None, "checking the points"):
+    ...     pass
+    """
+    if not is_parallel(comm):
+        yield
+        return
+    error = None
+    try:
+        yield
+    except Exception as err:  # noqa: BLE001 -- re-raised below, on every rank
+        error = err
+    messages = comm.allgather(None if error is None else f"{type(error).__name__}: {error}")
+    if error is not None:
+        raise error
+    failures = {r: m for r, m in enumerate(messages) if m is not None}
+    if failures:
+        raise CollectiveError(what, failures)
+
+
+def check_same(array, comm, name):
+    """Raise on every rank if ``array`` differs between the ranks of ``comm``.
+
+    Data that every rank must hold whole (pilot points, the lattice) are compared with rank
+    0's, bit for bit.
+
+    Parameters
+    ----------
+    array : ndarray
+        This rank's copy.
+    comm : mpi4py.MPI.Intracomm or None
+        The communicator (None: nothing to check).
+    name : str
+        What the array is, for the message.
+    """
+    if not is_parallel(comm):
+        return
+    a = np.ascontiguousarray(array)
+    ref = comm.bcast(a if comm.Get_rank() == 0 else None, root=0)
+    same = ref.shape == a.shape and ref.dtype == a.dtype and np.array_equal(ref, a)
+    flags = comm.allgather(bool(same))
+    if not all(flags):
+        bad = [r for r, ok in enumerate(flags) if not ok]
+        raise ValueError(f"{name} must be the same on every rank; ranks {bad} differ from "
+                         "rank 0")
