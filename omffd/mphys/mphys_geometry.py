@@ -37,7 +37,10 @@ class MPhysGeometry(GeometryComp):
 
     Unlike ``OM_DVGEOCOMP``, the deformed coordinates have exact partials with respect to the
     incoming coordinates too, so the geometry may sit downstream of another geometry stage.
-    The variables are serial (not distributed). Lengths are in ``units`` (default ``"m"``).
+    The design variables and constraints are serial; with ``partitioned=True`` the
+    coordinates are distributed variables, this rank's partition of the discipline's mesh,
+    as MPhys passes them from a partitioned solver (reverse products summed over the ranks,
+    see :class:`~omffd.om.GeometryComp`). Lengths are in ``units`` (default ``"m"``).
 
     Examples
     --------

@@ -28,7 +28,9 @@ class FFDGroup(om.Group):
     - input ``pilot_disp``: pilot displacements (q, dim), or the ``k`` components selected by
       ``dv_mask`` (:attr:`dv_index` lists them), the usual design variable;
     - output ``lattice_disp``: control point displacements (n, dim);
-    - one output per point set, its deformed coordinates (N, dim);
+    - one output per point set, its deformed coordinates (N, dim); with
+      ``partitioned=True`` each rank's partition, a distributed variable (MPI: give the
+      energy of a partitioned mesh as an :class:`omffd.EnergyDomain` with ``comm``);
     - one scalar output per geometric quantity in ``geometry``.
 
     The manipulation is built at setup from ``space``, ``pilots`` and the options ``method``
@@ -78,6 +80,9 @@ class FFDGroup(om.Group):
         opt.declare("max_explicit_size", default=30_000, types=int, lower=0,
                     desc="Per point set: largest N*dim with explicit sparse partials; larger "
                          "point sets are matrix-free")
+        opt.declare("partitioned", default=False, types=bool,
+                    desc="Point sets are this rank's partitions and their outputs distributed "
+                         "variables (MPI, see LatticeToMeshComp)")
 
     def setup(self):
         """Add the components and promote their variables."""
@@ -106,7 +111,8 @@ class FFDGroup(om.Group):
             self.add_subsystem(f"lattice_to_{name}",
                                LatticeToMeshComp(space=space, points={name: pts},
                                                  max_explicit_size=opt["max_explicit_size"],
-                                                 units=opt["units"]),
+                                                 units=opt["units"],
+                                                 partitioned=opt["partitioned"]),
                                promotes=["lattice_disp", name])
         if opt["geometry"]:
             comp = GeometryConstraintComp(space=space, geometry=opt["geometry"],

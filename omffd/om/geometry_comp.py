@@ -4,6 +4,7 @@ import numpy as np
 import openmdao.api as om
 
 from omffd.geometry.geometry import Geometry
+from omffd.parallel.communicator import allreduce_sum, collective
 
 __all__ = ["GeometryComp"]
 
@@ -24,7 +25,15 @@ class GeometryComp(om.ExplicitComponent):
     and reverse), so point sets of millions of nodes cost one pass over the blending per
     product; in reverse mode a point set whose seed is all zero is skipped.
 
-    Parameters are given as options: ``geometry`` and ``units``.
+    **Partitioned point sets (MPI).** With ``partitioned=True`` the point sets (and the
+    coordinate inputs of :meth:`add_coordinates`) are this rank's partitions, declared as
+    distributed variables, as MPhys passes the coordinates of a partitioned mesh; the design
+    variables and the constraints stay serial. In reverse mode the ranks' contributions of
+    the point sets to the design variables are summed over the component's communicator,
+    so that the totals equal the serial ones; a rank may hold no point.
+
+    Parameters are given as options: ``geometry``, ``units``, ``outside`` and
+    ``partitioned``.
 
     Examples
     --------
@@ -51,6 +60,9 @@ class GeometryComp(om.ExplicitComponent):
                              desc="Length units of the coordinates and pilot displacements")
         self.options.declare("outside", default="fixed", values=("fixed", "error"),
                              desc="Points in no lattice: keep them fixed, or raise an error")
+        self.options.declare("partitioned", default=False, types=bool,
+                             desc="Point sets are this rank's partitions: distributed "
+                                  "variables, reverse products summed over the ranks (MPI)")
         self._coords = {}  # output -> (input, points or None)
         self.geometry = None
 
@@ -90,9 +102,17 @@ class GeometryComp(om.ExplicitComponent):
         """Tags of the variables of a kind ("variable", "coordinates", "constraint")."""
         return None
 
+    def _sum_comm(self):
+        """Return the communicator the reverse products are summed over, or None."""
+        comm = self.comm
+        if not self.options["partitioned"] or comm is None or comm.size < 2:
+            return None
+        return comm
+
     def _declare(self):
         """Declare every input/output not yet declared in this setup."""
         geo, units = self.geometry, self.options["units"]
+        dist = self.options["partitioned"]
         tv, tc, tk = (self._tags(k) for k in ("variable", "coordinates", "constraint"))
         new = [k for k in geo.variables if ("in", k) not in self._declared]
         for name in new:
@@ -102,6 +122,7 @@ class GeometryComp(om.ExplicitComponent):
         for name, ps in geo.point_sets.items():
             if name not in self._coords and ("out", name) not in self._declared:
                 self.add_output(name, val=ps.points.ravel(), units=units, tags=tc,
+                                distributed=dist,
                                 desc=f"deformed coordinates of point set {name!r}")
                 self._declared.add(("out", name))
         for name, (inp, pts) in self._coords.items():
@@ -109,16 +130,18 @@ class GeometryComp(om.ExplicitComponent):
                 continue
             if pts is None:
                 self.add_input(inp, shape_by_conn=True, units=units, tags=tc,
-                               desc=f"undeformed coordinates of {name!r}")
-                self.add_output(name, copy_shape=inp, units=units, tags=tc,
+                               distributed=dist, desc=f"undeformed coordinates of {name!r}")
+                self.add_output(name, copy_shape=inp, units=units, tags=tc, distributed=dist,
                                 desc=f"deformed coordinates of {name!r}")
             else:
                 if inp is not None:
                     self.add_input(inp, val=pts.ravel(), units=units, tags=tc,
+                                   distributed=dist,
                                    desc=f"undeformed coordinates of {name!r}")
                 else:
-                    self.geometry.add_points(name, pts)
-                self.add_output(name, val=pts.ravel(), units=units, tags=tc,
+                    with collective(self._sum_comm(), f"{self.msginfo}: point set {name!r}"):
+                        self.geometry.add_points(name, pts)
+                self.add_output(name, val=pts.ravel(), units=units, tags=tc, distributed=dist,
                                 desc=f"deformed coordinates of {name!r}")
             self._declared.add(("out", name))
         for name, (con, _, _) in geo.constraints.items():
@@ -134,16 +157,19 @@ class GeometryComp(om.ExplicitComponent):
             raise TypeError(f"{self.msginfo}: complex step is not supported (the geometry "
                             "evaluates in real arithmetic); use method='fd'")
         geo = self.geometry
-        for name, (inp, _) in self._coords.items():
-            if inp is None:
-                continue
-            x = np.asarray(inputs[inp]).reshape(-1, 3)
-            ps = geo.point_sets.get(name)
-            if ps is None or ps.points.shape != x.shape or not np.array_equal(ps.points, x):
-                try:
-                    geo.add_points(name, x)
-                except ValueError as err:
-                    raise ValueError(f"{self.msginfo}: {err}") from err
+        # a partition that fails to embed must stop every rank, not leave them waiting
+        with collective(self._sum_comm(), f"{self.msginfo}: embedding the input coordinates"):
+            for name, (inp, _) in self._coords.items():
+                if inp is None:
+                    continue
+                x = np.asarray(inputs[inp]).reshape(-1, 3)
+                ps = geo.point_sets.get(name)
+                if ps is None or ps.points.shape != x.shape or not np.array_equal(ps.points,
+                                                                                  x):
+                    try:
+                        geo.add_points(name, x)
+                    except ValueError as err:
+                        raise ValueError(f"{self.msginfo}: {err}") from err
         # compare with the geometry's own state, which another user may have changed
         values = {k: np.array(inputs[k]).ravel() for k in geo.variables}
         current = geo.values()
@@ -202,6 +228,7 @@ class GeometryComp(om.ExplicitComponent):
                     jac = self._constraint_jac(name)
                     d_outputs[name] += sum(jac[k] @ dv[k] for k in names)
             return
+        shares = {k: np.zeros(geo.variables[k]) for k in names}
         for name in geo.point_sets:
             if name not in d_outputs:
                 continue
@@ -211,10 +238,17 @@ class GeometryComp(om.ExplicitComponent):
             if names:
                 grads = geo.vjp(name, cot)
                 for k in names:
-                    d_inputs[k] += grads[k]
+                    shares[k] += grads[k]
             if name in coords_in:
                 d_inputs[coords_in[name]] += np.einsum("nij,ni->nj", self._grad(name),
                                                        cot).ravel()
+        comm = self._sum_comm()  # the same variables on every rank: all ranks reach this
+        if comm is not None and names:
+            flat = allreduce_sum(np.concatenate([shares[k] for k in names]), comm)
+            shares = dict(zip(names, np.split(flat, np.cumsum([shares[k].size
+                                                                for k in names])[:-1])))
+        for k in names:
+            d_inputs[k] += shares[k]
         for name in geo.constraints:
             if name in d_outputs and names and np.any(d_outputs[name]):
                 jac = self._constraint_jac(name)

@@ -4,6 +4,7 @@ import numpy as np
 import openmdao.api as om
 
 from omffd._linear import apply_real_linear
+from omffd.parallel.communicator import allreduce_sum, collective
 from omffd.space import Space, SpaceEmbedding
 
 __all__ = ["LatticeToMeshComp"]
@@ -32,8 +33,17 @@ class LatticeToMeshComp(om.ExplicitComponent):
 
     Points outside the space (e.g. the far field of a CFD volume mesh) do not move.
 
+    **Partitioned meshes (MPI).** With ``partitioned=True`` each point set is this rank's
+    partition and its output is a distributed variable (``add_output(...,
+    distributed=True)``), while ``lattice_disp`` stays a serial input that every rank holds
+    whole; a partitioned CFD mesh then plugs into a parallel OpenMDAO model (which needs
+    petsc4py on more than one process). In reverse mode the ranks' products ``b_r^T v_r`` are
+    summed over the component's communicator (OpenMDAO's convention for a distributed output
+    of a serial input), so the totals equal the serial ones; the partials are then always
+    applied matrix-free. A rank may hold no point at all.
+
     Parameters are given as options: ``space``, ``points``, ``max_explicit_size``,
-    ``input_name``, ``units``, ``outside``.
+    ``input_name``, ``units``, ``outside``, ``partitioned``.
 
     Parameters
     ----------
@@ -77,6 +87,9 @@ class LatticeToMeshComp(om.ExplicitComponent):
                     desc="Length units of the displacements and coordinates")
         opt.declare("outside", default="fixed", values=("fixed", "error"),
                     desc="Points outside the space: keep them fixed, or raise an error")
+        opt.declare("partitioned", default=False, types=bool,
+                    desc="Point sets are this rank's partitions and the outputs distributed "
+                         "variables (MPI); reverse products are summed over the ranks")
         self.embeddings = {}
         self._outside = None
 
@@ -118,20 +131,31 @@ class LatticeToMeshComp(om.ExplicitComponent):
         self._outside = self.options["outside"]
         return out
 
+    def _sum_comm(self):
+        """Return the communicator the reverse products are summed over (or None)."""
+        comm = self.comm
+        if not self.options["partitioned"] or comm is None or comm.size < 2:
+            return None
+        return comm
+
     def setup(self):
         """Embed the point sets (once) and declare the variables."""
         opt = self.options
-        space = self._space()
-        self._n, self._dim = int(space.n), int(space.dim)
-        self.embeddings = self._embed(space)
+        comm = self._sum_comm()
+        with collective(comm, f"{self.msginfo}: embedding the point sets"):
+            space = self._space()
+            self._n, self._dim = int(space.n), int(space.dim)
+            self.embeddings = self._embed(space)
         size = sum(e.n_points * self._dim for e in self.embeddings.values())
         # a dense blending (RBF: b = A H) has N n entries: explicit partials only if small
         entries = sum(e.blending_nnz for e in self.embeddings.values())
-        self.matrix_free = size > opt["max_explicit_size"] or entries > _MAX_EXPLICIT_ENTRIES
+        self.matrix_free = opt["partitioned"] or (size > opt["max_explicit_size"]
+                                                  or entries > _MAX_EXPLICIT_ENTRIES)
         self.add_input(opt["input_name"], val=np.zeros((self._n, self._dim)),
                        units=opt["units"], desc="lattice control point displacements")
         for name, emb in self.embeddings.items():
             self.add_output(name, val=emb.points, units=opt["units"],
+                            distributed=opt["partitioned"],
                             desc=f"deformed coordinates of point set {name!r}")
 
     def setup_partials(self):
@@ -182,10 +206,15 @@ class LatticeToMeshComp(om.ExplicitComponent):
         wrt = self.options["input_name"]
         if wrt not in d_inputs:
             return
+        total = None
         for name, emb in self.embeddings.items():
             if name not in d_outputs:
                 continue
             if mode == "fwd":
                 d_outputs[name] += apply_real_linear(emb.displacement, d_inputs[wrt])
             else:
-                d_inputs[wrt] += apply_real_linear(emb.rmatvec, d_outputs[name])
+                share = apply_real_linear(emb.rmatvec, d_outputs[name])
+                total = share if total is None else total + share
+        if mode == "rev" and total is not None:
+            comm = self._sum_comm()  # the same point sets on every rank: all ranks reach this
+            d_inputs[wrt] += total if comm is None else allreduce_sum(total, comm)
