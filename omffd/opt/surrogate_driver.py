@@ -32,6 +32,7 @@ from omffd.opt.driver_options import declare_driver_options
 from omffd.opt.infill import infill_search
 from omffd.opt.initial_samples import add_prior_samples, add_restart_samples, initial_design
 from omffd.opt.model_state import ModelState
+from omffd.opt.parallel_evaluation import ParallelEvaluation
 from omffd.opt.progress_bar import ProgressBar
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import SampleSet
@@ -43,7 +44,7 @@ __all__ = ["SurrogateDriver"]
 _logger = logging.getLogger(__name__)
 
 
-class SurrogateDriver(Driver):
+class SurrogateDriver(ParallelEvaluation, Driver):
     """Surrogate-based (kriging + EI) optimizer of one objective under constraints.
 
     Parameters
@@ -71,6 +72,7 @@ class SurrogateDriver(Driver):
         self._case_meta = {"success": 1, "msg": ""}
 
     def _declare_options(self):
+        super()._declare_options()  # procs_per_model, evaluation_comm (parallel batches)
         declare_driver_options(self.options)
 
     def _get_name(self):
@@ -111,8 +113,7 @@ class SurrogateDriver(Driver):
                             msg.strip().splitlines()[-1] if msg else "")
         return f, c, ok
 
-    def _add_evaluated(self, xs, cycle):
-        f, c, ok = self._evaluate(xs)
+    def _add_result(self, xs, f, c, ok, cycle):
         self._samples.add(xs, f, c, ok, "evaluated", cycle)
         i = len(self._samples) - 1
         if ok and self.options["final_state"] == "restore" and self._incumbent_index() == i:
@@ -199,12 +200,9 @@ class SurrogateDriver(Driver):
         # a restart skips the design points it already has; without a seed the design is not
         # reproducible, so it only tops the restarted samples up to the design size
         n_doe = max(0, doe.shape[0] - int(np.sum(self._samples.source == "restart")))
-        for xs in doe:
-            if self._budget_used() >= opts["max_evaluations"] or n_doe == 0:
-                break
-            if not self._samples.contains(xs, tol)[0]:
-                self._add_evaluated(xs, 0)
-                n_doe -= 1
+        todo = doe[~self._samples.contains(doe, tol)]
+        self._evaluate_batch(
+            todo[: max(0, min(n_doe, opts["max_evaluations"] - self._budget_used()))], 0)
         history, front, converged, n_conv, cycle, sur = [], None, False, 0, 0, None
         seed = 0 if opts["seed"] is None else opts["seed"]
         while self._budget_used() < opts["max_evaluations"]:
@@ -217,8 +215,7 @@ class SurrogateDriver(Driver):
             if s.success.sum() < 3:
                 pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
                     lay.upper - lay.lower)
-                for xs in pts[: opts["max_evaluations"] - self._budget_used()]:
-                    self._add_evaluated(xs, cycle)
+                self._evaluate_batch(pts[: opts["max_evaluations"] - self._budget_used()], cycle)
                 continue
             sur, sur_c, f_min = self._fit()
             viol = self._violation()
@@ -243,8 +240,7 @@ class SurrogateDriver(Driver):
             if batch.shape[0] == 0:
                 _logger.info("%s: no new infill point found; stopping", self.msginfo)
                 break
-            for xs in batch:
-                self._add_evaluated(xs, cycle)
+            self._evaluate_batch(batch, cycle)
             best = self._best()
             history.append({"cycle": cycle, "n_evaluations": self._budget_used(), "best": best,
                             "max_ei": front.max_ei, "time": time.perf_counter() - t0})

@@ -1,0 +1,141 @@
+"""SurrogateDriver batches on two ranks: one Problem per rank (mpi4py only) or one Problem
+on both processes split into models (procs_per_model, petsc4py).
+
+Usage: ``mpi_driver.py {self,split} OUTPUT_DIR``. Rank 0 prints what the recorder file holds,
+every rank what it evaluated and what the driver found; a serial run of the same driver on
+rank 0 is the reference.
+"""
+
+import json
+import pathlib
+import sys
+
+import numpy as np
+import openmdao.api as om
+from openmdao.core.analysis_error import AnalysisError
+
+
+class Branin(om.ExplicitComponent):
+    """The Branin function with a disc constraint; raises AnalysisError on demand."""
+
+    def initialize(self):
+        self.options.declare("fail_on", default=None, allow_none=True,
+                             desc="(rank, k): the k-th evaluation on that world rank raises")
+        self.evaluations = 0
+
+    def setup(self):
+        self.add_input("x", np.zeros(2))
+        self.add_output("f")
+        self.add_output("g")
+
+    def compute(self, inputs, outputs):
+        from mpi4py import MPI
+
+        self.evaluations += 1
+        fail = self.options["fail_on"]
+        if fail is not None and fail[:2] == (MPI.COMM_WORLD.Get_rank(), self.evaluations):
+            error = fail[2] if len(fail) > 2 else AnalysisError
+            raise error(f"solver diverged (evaluation {self.evaluations} on rank "
+                        f"{MPI.COMM_WORLD.Get_rank()})")
+        x1, x2 = inputs["x"]
+        outputs["f"] = ((x2 - 5.1 / (4 * np.pi**2) * x1**2 + 5 / np.pi * x1 - 6) ** 2
+                        + 10 * (1 - 1 / (8 * np.pi)) * np.cos(x1) + 10)
+        outputs["g"] = (x1 - 2.5) ** 2 + (x2 - 7.5) ** 2
+
+
+def problem(comm, recorder, fail_on=None, **driver_options):
+    from omffd.opt import SurrogateDriver
+
+    prob = om.Problem(comm=comm, reports=False)
+    prob.model.add_subsystem("branin", Branin(fail_on=fail_on), promotes=["*"])
+    prob.model.add_design_var("x", lower=[-5.0, 0.0], upper=[10.0, 15.0])
+    prob.model.add_objective("f")
+    prob.model.add_constraint("g", upper=50.0)
+    prob.driver = SurrogateDriver(seed=3, n_start=1, infill_pop_size=20,
+                                  infill_generations=10, sobol_samples=0, **driver_options)
+    if recorder is not None:
+        prob.driver.add_recorder(om.SqliteRecorder(str(recorder)))
+    prob.setup()
+    return prob
+
+
+def run(prob):
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    return res
+
+
+def read_cases(path):
+    cases = om.CaseReader(str(path)).get_cases("driver", recurse=False)
+    return [{"name": c.name, "x": np.ravel(c.get_design_vars(scaled=False)["x"]).tolist(),
+             "success": bool(c.success), "msg": c.msg.strip().splitlines()[-1] if c.msg else ""}
+            for c in cases]
+
+
+def errors(mode, world, out):
+    from mpi4py import MPI
+    from mpi_script import error_message
+
+    out_errors = {}
+    if mode == "split":
+        out_errors["ppm"] = error_message(lambda: problem(world, None, procs_per_model=3))
+        out_errors["evaluation_comm"] = error_message(
+            lambda: problem(world, None, evaluation_comm=world))
+        bug = problem(world, None, (1, 2, RuntimeError), n_initial=4, max_evaluations=4,
+                      procs_per_model=1)
+    else:
+        rec = out / "rank0_only.sql" if world.Get_rank() == 0 else None
+        out_errors["recorder_on_rank0_only"] = error_message(lambda: run(problem(
+            MPI.COMM_SELF, rec, None, n_initial=4, max_evaluations=4, evaluation_comm=world)))
+        bug = problem(MPI.COMM_SELF, None, (1, 2, RuntimeError), n_initial=4,
+                      max_evaluations=4, evaluation_comm=world)
+    out_errors["runtime_error"] = error_message(lambda: run(bug))
+    return out_errors
+
+
+def main():
+    from mpi4py import MPI
+
+    mode, out = sys.argv[1], pathlib.Path(sys.argv[2])
+    world = MPI.COMM_WORLD
+    rank = world.Get_rank()
+    result = {"rank": rank}
+    for case, budget, batch, fail_on in (("doe", 8, 4, (1, 1)), ("cycles", 16, 4, None)):
+        rec = out / f"{mode}_{case}.sql"
+        if mode == "self":
+            prob = problem(MPI.COMM_SELF, rec, fail_on, n_initial=8, max_evaluations=budget,
+                           batch_size=batch, evaluation_comm=world)
+        else:
+            prob = problem(world, rec, fail_on, n_initial=8, max_evaluations=budget,
+                           batch_size=batch, procs_per_model=1)
+        res = run(prob)
+        best = int(np.argmin(np.where(res.success, res.f_model, np.inf)))
+        result[case] = {
+            "x": res.x_model.tolist(), "f": res.f_model.tolist(),
+            "success": res.success.tolist(),
+            "evaluations_here": prob.model.branin.evaluations,
+            "final_f": float(prob.get_val("f")[0]), "best_f": float(res.f_model[best]),
+            "message": res.message,
+        }
+        world.Barrier()
+        if rank == 0:
+            result[case]["recorded"] = read_cases(rec)
+            result[case]["files"] = sorted(p.name for p in out.iterdir()
+                                           if p.name.startswith(f"{mode}_{case}"))
+            serial = run(problem(MPI.COMM_SELF, None, None, n_initial=8,
+                                 max_evaluations=budget, batch_size=batch))
+            result[case]["serial_x"] = serial.x_model.tolist()
+            result[case]["serial_f"] = serial.f_model.tolist()
+    if mode == "split":  # one model on both processes: the samples in sequence
+        prob = problem(world, None, None, n_initial=6, max_evaluations=6, procs_per_model=2)
+        res = run(prob)
+        result["one_model"] = {"evaluations_here": prob.model.branin.evaluations,
+                               "f": res.f_model.tolist()}
+    result["errors"] = errors(mode, world, out)
+    every = world.gather(result, root=0)
+    if rank == 0:
+        print(json.dumps({"size": world.Get_size(), "ranks": every}), flush=True)
+
+
+if __name__ == "__main__":
+    main()
