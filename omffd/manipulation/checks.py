@@ -304,4 +304,4 @@ def assemble_energy(space, options):
     params, weights = options.energy.integration(space)
     with collective(comm, "assembling the stiffness matrix"):
         k = assemble_stiffness(space, params, weights, options.poisson)
-    return allreduce_sum(k, comm) if is_parallel(comm) else k
+    return allreduce_sum(k, comm, overwrite=True) if is_parallel(comm) else k

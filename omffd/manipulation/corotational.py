@@ -174,7 +174,7 @@ class CorotationalManipulation(Manipulation):
     def _sum(self, share):
         """Return the sum over the ranks of a partitioned energy domain (serial: the share)."""
         comm = self._linear.comm
-        return allreduce_sum(share, comm) if is_parallel(comm) else share
+        return allreduce_sum(share, comm, overwrite=True) if is_parallel(comm) else share
 
     def step(self, dP, dX, dV=None):
         """One fixed-point step: the minimizer with the rotations of ``dP`` frozen.

@@ -95,12 +95,12 @@ def is_parallel(comm):
     return comm is not None and comm.Get_size() > 1
 
 
-def allreduce_sum(array, comm):
+def allreduce_sum(array, comm, overwrite=False):
     """Return the sum over the ranks of ``comm`` of an array of the same shape on every rank.
 
-    Dense arrays are summed by ``MPI_Allreduce`` (in place on a copy); scipy sparse matrices,
-    whose sparsity may differ between ranks, are reduced to rank 0 and broadcast, so every
-    rank gets the same matrix. Serial (``comm`` None or of one rank): a copy of ``array``.
+    Dense arrays are summed by ``MPI_Allreduce``; scipy sparse matrices, whose sparsity may
+    differ between ranks, are reduced to rank 0 and broadcast, so every rank gets the same
+    matrix. Serial (``comm`` None or of one rank): a copy of ``array``.
 
     Parameters
     ----------
@@ -108,11 +108,14 @@ def allreduce_sum(array, comm):
         This rank's share.
     comm : mpi4py.MPI.Intracomm or None
         The communicator.
+    overwrite : bool
+        Sum a C-contiguous float array in place and return it (no copy of a large array
+        that the caller no longer needs, e.g. a stiffness share).
 
     Returns
     -------
     ndarray or scipy.sparse.csr_matrix
-        The sum (a new array).
+        The sum (a new array unless ``overwrite``).
 
     Examples
     --------
@@ -132,7 +135,10 @@ def allreduce_sum(array, comm):
                 total = total + p
             total = total.tocsr()
         return comm.bcast(total, root=0)
-    out = np.array(array, dtype=np.result_type(array, float), copy=True, order="C")
+    inplace = (overwrite and isinstance(array, np.ndarray) and array.dtype == float
+               and array.flags.c_contiguous and array.flags.writeable)
+    out = array if inplace else np.array(array, dtype=np.result_type(array, float), copy=True,
+                                         order="C")
     if is_parallel(comm):
         comm.Allreduce(import_mpi().IN_PLACE, out, op=import_mpi().SUM)
     return out

@@ -1,12 +1,16 @@
-"""Launch scripts under ``mpiexec -n 2`` and read the JSON they print (tests/mpi).
+"""Launch the MPI checks under ``mpiexec -n 2`` and read the JSON they print (tests/mpi).
 
-The MPI tests are ordinary tests of the default suite: each starts ``mpiexec -n 2 python
-tests/mpi/scripts/<script>.py`` as a subprocess and checks what rank 0 prints (a JSON
-object on the last line of its output). They are skipped, with the reason, when ``mpiexec``
-or mpi4py is missing, and the ones that need OpenMDAO on more than one process are skipped
-when petsc4py is missing. As root, Open MPI needs ``--allow-run-as-root``: the environment
-variables ``OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM)`` are set instead (ignored by other MPI
-libraries), and ``OMPI_MCA_rmaps_base_oversubscribe`` lets 2 ranks run on 1 core.
+The MPI tests are ordinary tests of the default suite. Two ``mpiexec -n 2`` jobs run the
+checks (``tests/mpi/scripts/mpi_sections.py``), once per session: one with the import of
+petsc4py blocked (the mpi4py-only path: the distributed core, one Problem per rank on
+COMM_SELF, the driver's batches over them) and one with petsc4py (OpenMDAO on two
+processes, the driver's batches over models of ``procs_per_model`` processes); the tests
+check what rank 0 prints (a JSON object on the last line of its output). They are skipped,
+with the reason, when ``mpiexec`` or mpi4py is missing (the second job also without
+petsc4py); with ``OMFFD_REQUIRE_MPI=1`` (as ``.ci/mpi`` sets it) they fail instead. As
+root, Open MPI needs ``--allow-run-as-root``: the environment variables
+``OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM)`` are set instead (ignored by other MPI libraries), and
+``OMPI_MCA_rmaps_base_oversubscribe`` lets 2 ranks run on 1 core.
 """
 
 import importlib.util
@@ -55,6 +59,8 @@ def run_mpi(script, *args, n=2, petsc=False, timeout=300):
     dict
     """
     reason = _skip_reason(petsc)
+    if reason and os.environ.get("OMFFD_REQUIRE_MPI") == "1":
+        pytest.fail(f"OMFFD_REQUIRE_MPI=1 but {reason}")
     if reason:
         pytest.skip(reason)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
@@ -75,7 +81,37 @@ def run_mpi(script, *args, n=2, petsc=False, timeout=300):
     return json.loads(lines[-1])
 
 
+_RUNS = {}
+
+
+def _sections(kind, tmp_path_factory):
+    """Run (once per session) the job ``kind``; return ``{section: [result of each rank]}``."""
+    if kind not in _RUNS:
+        try:
+            if kind == "mpi4py":
+                out = run_mpi("mpi_sections.py", "--without-petsc4py",
+                              str(tmp_path_factory.mktemp("mpi4py")), "core", "om_self",
+                              "driver_self")
+            else:
+                out = run_mpi("mpi_sections.py", str(tmp_path_factory.mktemp("petsc")),
+                              "om_distributed", "driver_split", petsc=True)
+        except BaseException as err:  # a skip or failure is the same for every test
+            _RUNS[kind] = err
+            raise
+        ranks = out["ranks"]
+        _RUNS[kind] = {name: [r[name] for r in ranks] for name in ranks[0] if name != "rank"}
+    if isinstance(_RUNS[kind], BaseException):
+        raise _RUNS[kind]
+    return _RUNS[kind]
+
+
 @pytest.fixture(scope="session")
-def mpi_run():
-    """The :func:`run_mpi` launcher."""
-    return run_mpi
+def mpi4py_only(tmp_path_factory):
+    """Sections ``core``, ``om_self`` and ``driver_self`` (petsc4py blocked), per rank."""
+    return _sections("mpi4py", tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def with_petsc(tmp_path_factory):
+    """Sections ``om_distributed`` and ``driver_split``, per rank."""
+    return _sections("petsc", tmp_path_factory)

@@ -12,8 +12,8 @@ TOL = 1e-13
 
 
 @pytest.fixture(scope="module")
-def core(mpi_run):
-    return mpi_run("mpi_core.py")
+def core(mpi4py_only):
+    return {"ranks": mpi4py_only["core"]}
 
 
 @pytest.mark.parametrize("split", ["blocks", "empty_rank", "strided"])

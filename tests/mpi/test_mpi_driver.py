@@ -12,10 +12,10 @@ import pytest
 
 
 @pytest.fixture(scope="module", params=["self", "split"])
-def run(request, mpi_run, tmp_path_factory):
-    mode = request.param
-    out = tmp_path_factory.mktemp(f"driver_{mode}")
-    return mode, mpi_run("mpi_driver.py", mode, str(out), petsc=mode == "split")
+def run(request):
+    mode = request.param  # self: mpi4py only (petsc4py blocked); split: petsc4py
+    job = request.getfixturevalue("mpi4py_only" if mode == "self" else "with_petsc")
+    return mode, {"ranks": job[f"driver_{mode}"]}
 
 
 def test_a_batch_of_8_on_2_ranks_records_8_cases_in_order_once(run):
@@ -71,9 +71,6 @@ def test_errors_are_raised_on_every_rank(run):
                                                    "is for one Problem per rank")
 
 
-def test_one_model_on_both_processes_evaluates_in_sequence(run):
-    mode, out = run
-    if mode != "split":
-        pytest.skip("procs_per_model needs a Problem on both processes")
-    for r in out["ranks"]:
+def test_one_model_on_both_processes_evaluates_in_sequence(with_petsc):
+    for r in with_petsc["driver_split"]:
         assert r["one_model"]["evaluations_here"] == 6  # every sample on both processes

@@ -12,24 +12,22 @@ TOL = 1e-13
 FD_TOL = 1e-6
 
 
-@pytest.mark.parametrize("petsc", [True, False], ids=["with-petsc4py", "without-petsc4py"])
-def test_one_problem_per_rank_on_comm_self_with_the_world_energy(mpi_run, petsc):
-    out = mpi_run("mpi_om_self.py", *([] if petsc else ["--without-petsc4py"]))
-    for r in out["ranks"]:
+def test_without_petsc4py_one_problem_per_rank_on_comm_self_with_the_world_energy(
+        mpi4py_only):
+    for r in mpi4py_only["om_self"]:
         for mode in ("rev", "fwd"):
             m = r[mode]
             for key in ("mesh", "lattice_disp", "f", "totals"):
                 assert m[key] < TOL, (mode, key, m[key])
             assert m["local_totals_vs_fd"] < FD_TOL
-        if not petsc:
-            assert not r["petsc4py"]
-            assert r["world_problem"].endswith("Attempting to run in parallel under MPI but "
-                                               "PETScVector could not be imported.")
+        assert not r["petsc4py"]
+        assert r["world_problem"].endswith("Attempting to run in parallel under MPI but "
+                                           "PETScVector could not be imported.")
 
 
 @pytest.fixture(scope="module")
-def distributed(mpi_run):
-    return mpi_run("mpi_om_distributed.py", petsc=True)
+def distributed(with_petsc):
+    return {"ranks": with_petsc["om_distributed"]}
 
 
 def test_partitioned_ffd_group_values_and_totals_equal_serial(distributed):

@@ -1,4 +1,4 @@
-"""Distributed deformation core on every rank of COMM_WORLD against the serial result.
+"""Section ``core``: the distributed deformation core against the serial result.
 
 Each rank builds the serial reference from the whole mesh (comm=None) and the distributed
 one from its block of the nodes (comm=COMM_WORLD), and reports the largest differences.
@@ -128,13 +128,10 @@ def errors(comm):
     return out
 
 
-def main():
-    from mpi4py import MPI
-    from mpi_script import report
-
+def section(comm, out_dir):
+    """Every check of the distributed core on this rank."""
     from omffd.parallel import block_slice
 
-    comm = MPI.COMM_WORLD
     rank, size = comm.Get_rank(), comm.Get_size()
     result = {"rank": rank}
     result["blocks"] = lattice_case(comm, lambda n: block_slice(n, comm))
@@ -145,8 +142,4 @@ def main():
     result["other"] = other_energies(comm, lambda n: block_slice(n, comm))
     result["statistics"] = statistics(comm)
     result["errors"] = errors(comm)
-    report(comm, result)
-
-
-if __name__ == "__main__":
-    main()
+    return result

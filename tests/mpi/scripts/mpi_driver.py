@@ -1,14 +1,12 @@
-"""SurrogateDriver batches on two ranks: one Problem per rank (mpi4py only) or one Problem
-on both processes split into models (procs_per_model, petsc4py).
+"""Sections ``driver_self`` and ``driver_split``: SurrogateDriver batches on two ranks, one
+Problem per rank (mpi4py only) or one Problem on both processes split into models
+(procs_per_model, petsc4py).
 
-Usage: ``mpi_driver.py {self,split} OUTPUT_DIR``. Rank 0 prints what the recorder file holds,
-every rank what it evaluated and what the driver found; a serial run of the same driver on
-rank 0 is the reference.
+Rank 0 reports what the recorder file holds, every rank what it evaluated and what the driver
+found; a serial run of the same driver on rank 0 is the reference.
 """
 
-import json
 import pathlib
-import sys
 
 import numpy as np
 import openmdao.api as om
@@ -93,11 +91,11 @@ def errors(mode, world, out):
     return out_errors
 
 
-def main():
+def section(world, out_dir, mode):
+    """The driver runs of ``mode`` ("self" or "split") on this rank."""
     from mpi4py import MPI
 
-    mode, out = sys.argv[1], pathlib.Path(sys.argv[2])
-    world = MPI.COMM_WORLD
+    out = pathlib.Path(out_dir)
     rank = world.Get_rank()
     result = {"rank": rank}
     for case, budget, batch, fail_on in (("doe", 8, 4, (1, 1)), ("cycles", 16, 4, None)):
@@ -132,10 +130,4 @@ def main():
         result["one_model"] = {"evaluations_here": prob.model.branin.evaluations,
                                "f": res.f_model.tolist()}
     result["errors"] = errors(mode, world, out)
-    every = world.gather(result, root=0)
-    if rank == 0:
-        print(json.dumps({"size": world.Get_size(), "ranks": every}), flush=True)
-
-
-if __name__ == "__main__":
-    main()
+    return result

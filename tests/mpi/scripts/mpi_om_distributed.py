@@ -1,4 +1,5 @@
-"""OpenMDAO on two processes (petsc4py): distributed point sets against the serial model.
+"""Section ``om_distributed``, OpenMDAO on two processes (petsc4py): distributed point sets
+against the serial model.
 
 - FFDGroup(partitioned=True) with a partitioned mesh-node energy: outputs, fwd and rev
   totals (and the totals of the distributed mesh itself) against a serial Problem;
@@ -142,14 +143,7 @@ def outside_error(comm):
     return error_message(build)
 
 
-def main():
-    from mpi4py import MPI
-    from mpi_script import report
-
-    comm = MPI.COMM_WORLD
-    report(comm, {"rank": comm.Get_rank(), "ffd": ffd_case(comm), "mphys": mphys_case(comm),
-                  "outside_error": outside_error(comm)})
-
-
-if __name__ == "__main__":
-    main()
+def section(comm, out_dir):
+    """Every check of the two-process OpenMDAO models on this rank."""
+    return {"rank": comm.Get_rank(), "ffd": ffd_case(comm), "mphys": mphys_case(comm),
+            "outside_error": outside_error(comm)}

@@ -1,4 +1,4 @@
-"""mpi4py only (no petsc4py): one OpenMDAO Problem per rank on COMM_SELF.
+"""Section ``om_self``, mpi4py only: one OpenMDAO Problem per rank on COMM_SELF.
 
 Each rank's FFDGroup holds its partition of the mesh and an energy over its nodes with the
 world communicator, so the manipulation (stiffness summed over the ranks) is the serial one;
@@ -7,14 +7,14 @@ the ranks' totals of their partial objectives sum to the serial total.
 
 
 
-def main():
+def section(comm, out_dir):
+    """One Problem per rank on COMM_SELF, the energy over ``comm``; this rank's results."""
     from mpi4py import MPI
     from mpi_models import deformation_case, ffd_problem
-    from mpi_script import error_message, max_error, report
+    from mpi_script import error_message, max_error
 
     from omffd.parallel import allreduce_sum, block_slice
 
-    comm = MPI.COMM_WORLD
     lat, nodes, vol, pilots, w, dX = deformation_case()
     mine = block_slice(nodes.shape[0], comm)
     result = {"rank": comm.Get_rank()}
@@ -44,7 +44,7 @@ def main():
         result["world_problem"] = error_message(lambda: ffd_problem(
             comm, lat, nodes[mine], vol[mine], pilots, w[mine], energy_comm=comm,
             partitioned=True))
-    report(comm, result)
+    return result
 
 
 def _has_petsc():
@@ -54,10 +54,3 @@ def _has_petsc():
         return False
     return True
 
-
-if __name__ == "__main__":
-    import sys
-
-    if "--without-petsc4py" in sys.argv:  # as on a machine where petsc4py is absent
-        sys.modules["petsc4py"] = None
-    main()
