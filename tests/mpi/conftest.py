@@ -91,7 +91,7 @@ def _sections(kind, tmp_path_factory):
             if kind == "mpi4py":
                 out = run_mpi("mpi_sections.py", "--without-petsc4py",
                               str(tmp_path_factory.mktemp("mpi4py")), "core", "om_self",
-                              "driver_self")
+                              "driver_self", "example_deform", "example_driver")
             else:
                 out = run_mpi("mpi_sections.py", str(tmp_path_factory.mktemp("petsc")),
                               "om_distributed", "driver_split", petsc=True)

@@ -1,10 +1,10 @@
 """Run sections of the MPI checks in one ``mpiexec`` job; rank 0 prints the JSON report.
 
 Usage: ``mpi_sections.py [--without-petsc4py] OUTPUT_DIR SECTION ...`` with sections
-``core``, ``om_self`` (mpi4py only), ``om_distributed``, ``driver_self`` and
-``driver_split`` (petsc4py). ``--without-petsc4py`` blocks its import, as on a machine where
-it is absent. One job for several sections saves the start-up of Python, NumPy and OpenMDAO
-on every rank.
+``core``, ``om_self``, ``driver_self``, ``example_deform``, ``example_driver`` (mpi4py only),
+``om_distributed`` and ``driver_split`` (petsc4py). ``--without-petsc4py`` blocks its
+import, as on a machine where it is absent. One job for several sections saves the start-up
+of Python, NumPy and OpenMDAO on every rank.
 """
 
 import sys
@@ -28,6 +28,16 @@ def main():
             from mpi_om_self import section
         elif name == "om_distributed":
             from mpi_om_distributed import section
+        elif name == "example_deform":
+            from mpi_example_deform import main as example
+
+            def section(comm, out_dir, example=example):
+                return example(comm)
+        elif name == "example_driver":
+            from mpi_example_driver import main as example
+
+            def section(comm, out_dir, example=example):
+                return example(comm, f"{out_dir}/example_cases.sql")
         elif name.startswith("driver_"):
             from mpi_driver import section as driver
 
