@@ -26,6 +26,7 @@ from omffd.lattice.evaluation import tensor_functions
 __all__ = ["damped_shape_functions", "lattice_gradient_grams"]
 
 _CHUNK = 16384
+_CELL_CHUNK = 64  # cells contracted together (a few MB of Gram blocks at a time)
 _MOMENT_MAX_DEGREE = 5
 _METHODS = ("auto", "moments", "direct")
 
@@ -137,7 +138,9 @@ def _moment_grams(lattice, params, weights, order, starts, first):
         tables.append((np.stack([_to_bernstein(v) for v in vals]),
                        np.stack([_to_bernstein(d) for d in ders]), lo, width))
     ainv = np.linalg.inv(lattice.affine_map[0])  # dU/dx
-    diagonal = np.count_nonzero(ainv - np.diag(np.diag(ainv))) == 0
+    # a box: dU/dx is diagonal up to the round-off of the affine map's fit
+    off = ainv - np.diag(np.diag(ainv))
+    diagonal = bool(np.abs(off).max() <= 1e-13 * np.abs(ainv).max())
     cache = {}
     par = params[order]  # sorted by cell: each group is a contiguous slice
     wts = weights[order]
@@ -173,28 +176,52 @@ def _moment_grams(lattice, params, weights, order, starts, first):
         moments[g] = mom
 
     parallel(moment, range(starts.size - 1))  # the per-point work, on two threads
-    for g in range(starts.size - 1):
-        mom = moments[g]
-        gpar = np.empty((m, dim, m, dim))
+    n_cells = starts.size - 1
+    for c0 in range(0, n_cells, _CELL_CHUNK):  # the contraction, a chunk of cells at a time
+        cells = np.arange(c0, min(c0 + _CELL_CHUNK, n_cells))
+        mom = np.stack([moments[g] for g in cells])
+        gpar = np.empty((cells.size, m, dim, m, dim))
         for gam in range(dim):
             for dlt in range(dim):
-                s = [product(d, first[g, d], d == gam, d == dlt) for d in range(dim)]
-                if dim == 2:
-                    t = np.tensordot(mom, s[1], axes=([1], [2]))  # (x, b, q)
-                    t = np.tensordot(t, s[0], axes=([0], [2]))  # (b, q, a, p)
-                    blk = t.transpose(2, 0, 3, 1)
-                else:
-                    t = np.tensordot(mom, s[2], axes=([2], [2]))  # (x, y, c, r)
-                    t = np.tensordot(t, s[1], axes=([1], [2]))  # (x, c, r, b, q)
-                    t = np.tensordot(t, s[0], axes=([0], [2]))  # (c, r, b, q, a, p)
-                    blk = t.transpose(4, 2, 0, 5, 3, 1)
-                gpar[:, gam, :, dlt] = blk.reshape(m, m)
+                s = [np.stack([product(d, first[g, d], d == gam, d == dlt) for g in cells])
+                     for d in range(dim)]
+                gpar[:, :, gam, :, dlt] = _contract(mom, s).reshape(cells.size, m, m)
         if diagonal:
             scale = np.diag(ainv)
-            yield g, gpar * scale[None, :, None, None] * scale[None, None, None, :]
-        else:
-            tmp = np.tensordot(gpar, ainv, axes=([3], [0]))  # (a, d, b, l)
-            yield g, np.tensordot(tmp, ainv, axes=([1], [0])).transpose(0, 3, 1, 2)
+            gpar *= scale[None, None, :, None, None] * scale[None, None, None, None, :]
+        else:  # G[a, d, b, e] = sum_kl G_U[a, k, b, l] ainv[k, d] ainv[l, e], by BLAS
+            gpar = np.tensordot(gpar @ ainv, ainv, axes=([2], [0])).transpose(0, 1, 4, 2, 3)
+        for i, g in enumerate(cells):
+            yield g, gpar[i]
+
+
+def _contract(mom, tables):
+    """Batched ``blk[g, a.., p..] = sum mom[g, x..] S_0[g, a, p, x] S_1[g, b, q, y] ...``.
+
+    ``mom`` (G, X[, Y], Z) are the cells' Bernstein moments, ``tables[d]`` (G, P_d, P_d, X_d)
+    the product tables of direction ``d``; returns (G, m, m) with ``m = prod P_d``, the rows
+    ordered ``(a, b[, c])`` and the columns ``(p, q[, r])`` (C order over the lattice), by
+    batched matrix products over the cells.
+    """
+    g = mom.shape[0]
+    if mom.ndim == 3:  # 2-D: blk[a b, p q] = S0[a p x] mom[x y] S1[b q y]
+        s0, s1 = tables
+        pa, pb = s0.shape[1], s1.shape[1]
+        t = np.matmul(mom, s1.reshape(g, pb * pb, -1).transpose(0, 2, 1))  # (g, x, b q)
+        t = np.matmul(s0.reshape(g, pa * pa, -1), t)  # (g, a p, b q)
+        t = t.reshape(g, pa, pa, pb, pb).transpose(0, 1, 3, 2, 4)
+        return t.reshape(g, pa * pb, pa * pb)
+    s0, s1, s2 = tables
+    pa, pb, pc = s0.shape[1], s1.shape[1], s2.shape[1]
+    x, y, z = mom.shape[1:]
+    t = np.matmul(mom.reshape(g, x * y, z), s2.reshape(g, pc * pc, z).transpose(0, 2, 1))
+    t = t.reshape(g, x, y, pc * pc).transpose(0, 1, 3, 2)  # (g, x, c r, y)
+    t = np.matmul(t.reshape(g, x * pc * pc, y), s1.reshape(g, pb * pb, y).transpose(0, 2, 1))
+    t = t.reshape(g, x, pc * pc * pb * pb).transpose(0, 2, 1)  # (g, c r b q, x)
+    t = np.matmul(t, s0.reshape(g, pa * pa, x).transpose(0, 2, 1))  # (g, c r b q, a p)
+    t = t.reshape(g, pc, pc, pb, pb, pa, pa)  # (g, c, r, b, q, a, p)
+    m = pa * pb * pc
+    return t.transpose(0, 5, 3, 1, 6, 4, 2).reshape(g, m, m)
 
 
 def _moments_apply(lattice):

@@ -40,3 +40,20 @@ def test_energy_domains_without_points_are_refused():
         omffd.EnergyDomain.mesh_nodes(np.zeros((0, 2)), np.zeros(0))
     with pytest.raises(ValueError, match="needs at least one point"):
         omffd.EnergyDomain.distance(np.zeros((0, 2)), np.zeros(0), [[0.0, 0.0]])
+
+
+@pytest.mark.parametrize("degree", [3, (3, 2, 1), 2])
+def test_moment_grams_equal_direct_grams_for_mixed_degrees_and_sheared_boxes(rng, degree):
+    from omffd.lattice.grams import lattice_gradient_grams
+
+    box = omffd.Lattice.box([0.0, 0.0, 0.0], [2.0, 1.0, 1.5], (5, 4, 3), degree=degree)
+    shear = np.array([[1.0, 0.3, 0.0], [-0.2, 1.0, 0.1], [0.0, 0.0, 1.0]])
+    sheared = omffd.Lattice(box.control_points @ shear.T, degree=degree)
+    for lat in (box, sheared):
+        assert lat.is_affine
+        params, w = rng.random((3000, 3)), rng.random(3000)
+        fast = {tuple(c): g for c, g in lattice_gradient_grams(lat, params, w, "moments")}
+        ref = {tuple(c): g for c, g in lattice_gradient_grams(lat, params, w, "direct")}
+        assert fast.keys() == ref.keys()
+        for key, g in ref.items():
+            assert np.abs(fast[key] - g).max() <= 1e-13 * np.abs(g).max()
