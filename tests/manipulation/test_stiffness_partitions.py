@@ -42,7 +42,7 @@ def test_energy_domains_without_points_are_refused():
         omffd.EnergyDomain.distance(np.zeros((0, 2)), np.zeros(0), [[0.0, 0.0]])
 
 
-@pytest.mark.parametrize("degree", [3, (3, 2, 1), 2])
+@pytest.mark.parametrize("degree", [(3, 3, 2), (3, 2, 1), 2])
 def test_moment_grams_equal_direct_grams_for_mixed_degrees_and_sheared_boxes(rng, degree):
     from omffd.lattice.grams import lattice_gradient_grams
 
