@@ -131,7 +131,11 @@ class ParallelEvaluation:
         return self.comm
 
     def _parallel_layout(self):
-        """Return the layout of a parallel run, or None for one model (once per setup)."""
+        """Return the layout of a parallel run, or None for one model (once per setup).
+
+        Collective over the ranks of the run: called from :meth:`_run` only, which every
+        rank calls.
+        """
         if self._layout is None:
             model_comm = self._problem().model.comm
             given = check_comm(self.options["evaluation_comm"], "evaluation_comm")
@@ -146,9 +150,10 @@ class ParallelEvaluation:
         return self._layout or None
 
     def _setup_recording(self):
-        layout = self._parallel_layout()
-        if layout is not None and layout.self_mode and layout.world.Get_rank() != 0:
-            # one Problem per rank: the cases are recorded once, by rank 0
+        given = check_comm(self.options["evaluation_comm"], "evaluation_comm")
+        if given is not None and given.Get_size() > 1 and given.Get_rank() != 0:
+            # one Problem per rank: the cases are recorded once, by rank 0 (decided from
+            # this rank alone: final_setup may run on some ranks only, e.g. a run_model)
             if self._rec_mgr.has_recorders():
                 self._filtered_vars_to_record = self._get_vars_to_record()
             return

@@ -103,6 +103,11 @@ def section(world, out_dir, mode):
         if mode == "self":
             prob = problem(MPI.COMM_SELF, rec, fail_on, n_initial=8, max_evaluations=budget,
                            batch_size=batch, evaluation_comm=world)
+            if rank == 0 and case == "doe":  # a run on one rank only must not block it
+                prob.model.branin.options["fail_on"] = None
+                prob.run_model()
+                prob.model.branin.evaluations = 0
+                prob.model.branin.options["fail_on"] = fail_on
         else:
             prob = problem(world, rec, fail_on, n_initial=8, max_evaluations=budget,
                            batch_size=batch, procs_per_model=1)
