@@ -141,16 +141,14 @@ def _moment_grams(lattice, params, weights, order, starts, first):
     # a box: dU/dx is diagonal up to the round-off of the affine map's fit
     off = ainv - np.diag(np.diag(ainv))
     diagonal = bool(np.abs(off).max() <= 1e-13 * np.abs(ainv).max())
-    cache = {}
     par = params[order]  # sorted by cell: each group is a contiguous slice
     wts = weights[order]
-
-    def product(d, span, e1, e2):
-        key = (d, span, e1, e2)
-        if key not in cache:
-            vals, ders = tables[d][0][span], tables[d][1][span]
-            cache[key] = _product_table(ders if e1 else vals, ders if e2 else vals)
-        return cache[key]
+    # products[d][e1, e2][span]: the product table of direction d on a span, e1/e2 telling
+    # whether the first/second factor is differentiated
+    products = [{(e1, e2): np.stack([_product_table(ders if e1 else vals,
+                                                    ders if e2 else vals)
+                                     for vals, ders in zip(t[0], t[1])])
+                 for e1 in (False, True) for e2 in (False, True)} for t in tables]
 
     widths = [b.width for b in lattice.bases]
     m = int(np.prod(widths))
@@ -183,8 +181,7 @@ def _moment_grams(lattice, params, weights, order, starts, first):
         gpar = np.empty((cells.size, m, dim, m, dim))
         for gam in range(dim):
             for dlt in range(dim):
-                s = [np.stack([product(d, first[g, d], d == gam, d == dlt) for g in cells])
-                     for d in range(dim)]
+                s = [products[d][d == gam, d == dlt][first[cells, d]] for d in range(dim)]
                 gpar[:, :, gam, :, dlt] = _contract(mom, s).reshape(cells.size, m, m)
         if diagonal:
             scale = np.diag(ainv)

@@ -127,7 +127,7 @@ def assemble_stiffness(space, params, weights, poisson=0.25, method="auto"):
     ndof = space.n * dim
     blocks = space.gradient_grams(params, w, method=method)
     if ndof <= _DENSE_LIMIT:
-        return _dense_sum(blocks, lam, mu, dim, ndof)
+        return _dense_sum(space, blocks, lam, mu, dim, ndof)
     rows_l, cols_l, data = [], [], []
     for bcols, gram in blocks:
         kc = _stiffness_from_gram(gram, lam, mu)
@@ -142,20 +142,46 @@ def assemble_stiffness(space, params, weights, poisson=0.25, method="auto"):
     return (0.5 * (k + k.T)).tocsr()
 
 
-def _dense_sum(blocks, lam, mu, dim, ndof):
+def _dense_sum(space, blocks, lam, mu, dim, ndof):
     """Sum the blocks' stiffness into a dense (ndof, ndof) matrix, exactly symmetric.
 
     Each block is symmetrized before it is added in place at its rows and columns, so that
     ``K[i, j]`` and ``K[j, i]`` receive the same additions in the same order (no full-size
-    temporaries, no index arrays of all the entries).
+    temporaries, no index arrays of all the entries). A block whose control points form a
+    box of the space's grid of control points (a lattice's knot-span cell, or all RBF
+    centres) is added through a strided view, several times faster than by index arrays.
     """
+    grid = tuple(space.control_points.shape[:-1])
     out = np.zeros((ndof, ndof))
+    view = out.reshape(grid + (dim,) + grid + (dim,))
     for bcols, gram in blocks:
         kc = _stiffness_from_gram(gram, lam, mu)
         kc = 0.5 * (kc + kc.T)
-        ix = (np.asarray(bcols)[:, None] * dim + np.arange(dim)[None, :]).ravel()
+        bcols = np.asarray(bcols)
+        box = _index_box(bcols, grid)
+        if box is not None:
+            ext = tuple(s.stop - s.start for s in box) + (dim,)
+            sl = box + (slice(None),)
+            view[sl + sl] += kc.reshape(ext + ext)
+            continue
+        ix = (bcols[:, None] * dim + np.arange(dim)[None, :]).ravel()
         if np.unique(ix).size == ix.size:
             out[np.ix_(ix, ix)] += kc
         else:  # repeated control points in a block: accumulate each occurrence
             np.add.at(out, (ix[:, None], ix[None, :]), kc)
     return out
+
+
+def _index_box(cols, grid):
+    """Slices of ``grid`` whose C-order indices are exactly ``cols``, or None."""
+    if cols.size == 0 or cols.min() < 0 or cols.max() >= np.prod(grid):
+        return None
+    idx = np.unravel_index(cols, grid)
+    lo = [int(i.min()) for i in idx]
+    hi = [int(i.max()) + 1 for i in idx]
+    if int(np.prod([b - a for a, b in zip(lo, hi)])) != cols.size:
+        return None
+    ranges = np.meshgrid(*[np.arange(a, b) for a, b in zip(lo, hi)], indexing="ij")
+    if not np.array_equal(np.ravel_multi_index(ranges, grid).ravel(), cols):
+        return None
+    return tuple(slice(a, b) for a, b in zip(lo, hi))
