@@ -74,3 +74,11 @@ def test_errors_are_raised_on_every_rank(run):
 def test_one_model_on_both_processes_evaluates_in_sequence(with_petsc):
     for r in with_petsc["driver_split"]:
         assert r["one_model"]["evaluations_here"] == 6  # every sample on both processes
+
+
+def test_hierarchical_levels_spread_their_batches_too(mpi4py_only):
+    ranks = [r["hierarchical"] for r in mpi4py_only["driver_self"]]
+    for r in ranks:
+        assert r["n_evaluations"] == 10
+        assert r["evaluations_here"] == [3, 2]  # half of each level's samples on each rank
+        assert r["level_f"] == ranks[0]["level_f"] and r["best_f"] == ranks[0]["best_f"]

@@ -134,5 +134,29 @@ def section(world, out_dir, mode):
         res = run(prob)
         result["one_model"] = {"evaluations_here": prob.model.branin.evaluations,
                                "f": res.f_model.tolist()}
+    if mode == "self":
+        result["hierarchical"] = hierarchical(world)
     result["errors"] = errors(mode, world, out)
     return result
+
+
+def hierarchical(world):
+    """Two levels of one Problem per rank, the second seeded with the first's samples."""
+    from mpi4py import MPI
+
+    from omffd.opt import HierarchicalOptimization
+
+    counts = []
+
+    def build(n_initial, budget):
+        def make():
+            prob = problem(MPI.COMM_SELF, None, None, n_initial=n_initial,
+                           max_evaluations=budget, batch_size=2, evaluation_comm=world)
+            counts.append(prob.model.branin)
+            return prob
+        return make
+
+    res = HierarchicalOptimization([build(6, 6), (build(0, 4), lambda x: x)]).run()
+    return {"n_evaluations": res.n_evaluations, "best_f": res.best_f,
+            "evaluations_here": [c.evaluations for c in counts],
+            "level_f": [r.f.tolist() for r in res.levels]}
