@@ -142,8 +142,8 @@ class ParallelEvaluation:
             self_mode = given is not None and given.Get_size() > 1
             world = given if self_mode else self._problem().comm
             layout = False
-            if MPI is not None and world.size > 1 and (self_mode or model_comm.size <
-                                                       world.size):
+            if self_mode or (MPI is not None and world.size > 1
+                             and model_comm.size < world.size):
                 layout = _Layout(world, model_comm, self_mode, self._rec_mgr.has_recorders(),
                                  self.msginfo)
             self._layout = layout
