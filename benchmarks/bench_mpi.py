@@ -139,6 +139,8 @@ def worker(args):
 def _launch(ranks, args, n=None):
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
                OMFFD_NUM_THREADS="1", OMPI_MCA_rmaps_base_oversubscribe="1")
+    if args.reuse_memory:  # glibc keeps freed memory: repeats do not fault fresh pages
+        env.update(MALLOC_MMAP_MAX_="0", MALLOC_TRIM_THRESHOLD_=str(2**40))
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -209,6 +211,10 @@ def main():
     parser.add_argument("--project-ranks", type=int, default=64)
     parser.add_argument("--bandwidth", type=float, default=10e9)
     parser.add_argument("--latency", type=float, default=2e-6)
+    parser.add_argument("--reuse-memory", action=argparse.BooleanOptionalAction, default=True,
+                        help="run the ranks with glibc's MALLOC_MMAP_MAX_=0 and a huge "
+                             "MALLOC_TRIM_THRESHOLD_, so that repeated calls reuse memory "
+                             "instead of faulting fresh pages (slow on this VM)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
@@ -223,6 +229,7 @@ def main():
                                                               "embed_s")}
                for r in runs}
     print(json.dumps({"load_average_1min_before": load, "cpu_count": os.cpu_count(),
+                      "reuse_memory": args.reuse_memory,
                       "runs": [{k: v for k, v in r.items() if k != "per_rank"} | {
                           "peak_mb_per_rank": [p["peak_mb"] for p in r["per_rank"]],
                           "n_local": [p["n_local"] for p in r["per_rank"]]} for r in runs],
