@@ -36,6 +36,7 @@ Examples
 (True, 'omesh_deformed.xyz')
 """
 
+import contextlib
 import os
 import pathlib
 import sys
@@ -117,6 +118,22 @@ def _read_centres(path, where):
     if pts.shape[1] == 3 and np.all(pts[:, 2] == 0.0):
         pts = pts[:, :2]  # a planar file (VTU stores z = 0): 2-D centres
     return pts
+
+
+@contextlib.contextmanager
+def _overflow_is_an_error(source):
+    """Turn a floating-point overflow anywhere in the block into one ValueError.
+
+    Numpy's overflow warnings (in the solve, the deformation, the cell quality of the
+    deformed mesh, the report) become an error raised before anything is written.
+    """
+    try:
+        with np.errstate(over="raise"):
+            yield
+    except FloatingPointError as err:
+        raise ValueError(f"{source}: the deformation overflows ({err}): pilots very close "
+                         "together are pulled apart, or the displacements are far too "
+                         "large; nothing was written") from None
 
 
 class DeformCase:
@@ -338,40 +355,40 @@ class DeformCase:
         mesh = CaseMesh.read(self.input)
         points = mesh.points_in(self.dim)
         mesh.check_output(out, self.dim)
-        say(2, _STEPS, "full mode: space, energy, constraints, factorization")
-        t0 = time.perf_counter()
-        space = build_space(self)
-        dm = build_manipulation(self, space, mesh, points)
-        dX = np.array([p["displacement"] for p in self.values["pilots"]], dtype=float)
-        say(3, _STEPS, f"embedding {points.shape[0]} points")
-        emb = space.embed(points)
-        full = time.perf_counter() - t0
-        say(4, _STEPS, "skip mode: solve and deform")
-        t0 = time.perf_counter()
-        with np.errstate(all="ignore"):  # overflow is checked below, with a clear message
-            dP = solve(self, dm, dX)
-            new = emb.deform(dP)
-        skip = time.perf_counter() - t0
-        if not (np.all(np.isfinite(dP)) and np.all(np.isfinite(new))):
-            raise ValueError(f"{self.source}: the deformation overflows (non-finite "
-                             "displacements): pilots very close together are pulled apart, "
-                             "or the displacements are far too large; nothing was written")
-        before, after = mesh.quality(points), mesh.quality(new)
-        n_inv = 0
-        for b, a in zip(before, after):  # a mesh of clockwise cells has negative Jacobians
-            sign = np.sign(np.median(b.jacobian)) or 1.0
-            n_inv += max(int(np.count_nonzero(sign * a.jacobian <= 0)
-                             - np.count_nonzero(sign * b.jacobian <= 0)), 0)
-        self.report = {
-            "input": str(self.input), "output": str(out), "points": int(points.shape[0]),
-            "outside_space": int(emb.n_outside), "pilot_rmse": float(dm.pilot_rmse(dX, dP)),
-            "full_mode_s": full, "skip_mode_s": skip,
-            "iterations": (len(dm.history) if self.values["manipulation"]["method"]
-                           == "corotational" else None),
-            "new_inverted_cells": int(n_inv),
-            "quality_before": [r.summary() for r in before],
-            "quality_after": [r.summary() for r in after],
-        }
+        with _overflow_is_an_error(self.source):
+            say(2, _STEPS, "full mode: space, energy, constraints, factorization")
+            t0 = time.perf_counter()
+            space = build_space(self)
+            dm = build_manipulation(self, space, mesh, points)
+            dX = np.array([p["displacement"] for p in self.values["pilots"]], dtype=float)
+            say(3, _STEPS, f"embedding {points.shape[0]} points")
+            emb = space.embed(points)
+            full = time.perf_counter() - t0
+            say(4, _STEPS, "skip mode: solve and deform")
+            t0 = time.perf_counter()
+            with np.errstate(all="ignore"):  # checked below, by value
+                dP = solve(self, dm, dX)
+                new = emb.deform(dP)
+            skip = time.perf_counter() - t0
+            if not (np.all(np.isfinite(dP)) and np.all(np.isfinite(new))):
+                raise FloatingPointError("non-finite displacements")
+            before, after = mesh.quality(points), mesh.quality(new)
+            n_inv = 0
+            for b, a in zip(before, after):  # a mesh of clockwise cells has negative Jacobians
+                sign = np.sign(np.median(b.jacobian)) or 1.0
+                n_inv += max(int(np.count_nonzero(sign * a.jacobian <= 0)
+                                 - np.count_nonzero(sign * b.jacobian <= 0)), 0)
+            self.report = {
+                "input": str(self.input), "output": str(out), "points": int(points.shape[0]),
+                "outside_space": int(emb.n_outside),
+                "pilot_rmse": float(dm.pilot_rmse(dX, dP)),
+                "full_mode_s": full, "skip_mode_s": skip,
+                "iterations": (len(dm.history) if self.values["manipulation"]["method"]
+                               == "corotational" else None),
+                "new_inverted_cells": int(n_inv),
+                "quality_before": [r.summary() for r in before],
+                "quality_after": [r.summary() for r in after],
+            }
         if n_inv and strict:
             raise ValueError(f"the deformation inverts {n_inv} cells (--strict); nothing "
                              "was written")

@@ -2,6 +2,7 @@ import json
 import pathlib
 import subprocess
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -98,6 +99,24 @@ def test_strict_refuses_inverted_cells(case_dir, capsys):
     assert not (case_dir / "omesh_deformed.xyz").exists()
     assert main(["deform", str(case), "--quiet"]) == 0
     assert "warning: the deformation inverts" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("lift", ["1e306", "1e300", "1e155"])
+@pytest.mark.parametrize("method", ["physics", "linear"])
+def test_overflow_anywhere_is_one_error_and_nothing_is_written(case_dir, capsys, lift, method):
+    # dP and the deformed points are finite up to 1e306; the cell quality of the deformed
+    # mesh (determinants, squared lengths) overflows: numpy warnings used to pass, exit 0
+    case = write_case(case_dir, method=method, lift=lift,
+                      man_extra='freeze = "all"' if method == "physics" else "")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning escapes either
+        assert main(["deform", str(case), "--quiet"]) == 1
+    captured = capsys.readouterr()
+    assert captured.err.startswith("omffd deform: error: ") and captured.err.count("\n") == 1
+    assert "case.toml: the deformation overflows" in captured.err
+    assert "nothing was written" in captured.err and "RuntimeWarning" not in captured.err
+    assert captured.out == ""
+    assert sorted(p.name for p in case_dir.iterdir()) == ["case.toml", "omesh.xyz"]
 
 
 @pytest.mark.parametrize("kwargs, message", [
