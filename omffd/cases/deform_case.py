@@ -10,12 +10,11 @@ result atomically.
 
 Examples
 --------
->>> import os, tempfile
+>>> import os
 >>> from omffd.io import write_plot3d
 >>> from omffd.mesh.airfoil_mesh import airfoil_omesh
->>> folder = tempfile.mkdtemp()
->>> write_plot3d(os.path.join(folder, "omesh.xyz"), [airfoil_omesh(ni=41, nj=11)])
->>> case = os.path.join(folder, "case.toml")
+>>> write_plot3d("omesh.xyz", [airfoil_omesh(ni=41, nj=11)])
+>>> case = "case.toml"
 >>> with open(case, "w") as f:
 ...     _ = f.write('''
 ... [mesh]

@@ -10,12 +10,12 @@ the file it points to is replaced and the link stays.
 
 Examples
 --------
->>> import os, tempfile
->>> path = os.path.join(tempfile.mkdtemp(), "notes.txt")
+>>> import os
+>>> path = "notes.txt"
 >>> with AtomicFile(path) as tmp:
 ...     with open(tmp, "w") as f:
 ...         _ = f.write("hello")
->>> open(path).read(), os.listdir(os.path.dirname(path))
+>>> open(path).read(), [f for f in os.listdir() if "notes" in f]  # no temporary file left
 ('hello', ['notes.txt'])
 """
 

@@ -19,9 +19,9 @@ quad mesh became an empty file), and omffd refuses those up front instead.
 
 Examples
 --------
->>> import numpy as np, os, tempfile
+>>> import numpy as np
 >>> points = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
->>> path = os.path.join(tempfile.mkdtemp(), "tet.vtu")
+>>> path = "tet.vtu"
 >>> write_mesh(path, (points, {"tetra": [[0, 1, 2, 3]]}))
 >>> mesh = read_mesh(path)
 >>> mesh.cells_dict["tetra"].tolist(), bool(np.array_equal(mesh.points, points))

@@ -7,9 +7,9 @@ from ``omffd.io.plot3d``.
 
 Examples
 --------
->>> import numpy as np, os, tempfile
+>>> import numpy as np
 >>> block = np.random.default_rng(0).random((4, 3, 2))
->>> path = os.path.join(tempfile.mkdtemp(), "grid.xyz")
+>>> path = "grid.xyz"
 >>> write_plot3d(path, [block], binary=True)
 >>> grid = read_plot3d(path)
 >>> grid.dim, grid.precision, np.array_equal(grid.blocks[0], block)

@@ -6,10 +6,10 @@ the file and where it went wrong.
 
 Examples
 --------
->>> import numpy as np, os, tempfile
+>>> import numpy as np
 >>> from omffd.io import write_plot3d
 >>> block = np.random.default_rng(0).random((4, 3, 2))
->>> path = os.path.join(tempfile.mkdtemp(), "grid.xyz")
+>>> path = "grid.xyz"
 >>> write_plot3d(path, [block], binary=True)
 >>> grid = read_plot3d(path)
 >>> grid.dim, grid.precision, np.array_equal(grid.blocks[0], block)

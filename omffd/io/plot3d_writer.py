@@ -6,10 +6,10 @@ mode, a replaced file with its old mode.
 
 Examples
 --------
->>> import numpy as np, os, tempfile
+>>> import numpy as np
 >>> from omffd.io import read_plot3d
 >>> block = np.random.default_rng(0).random((4, 3, 2))
->>> path = os.path.join(tempfile.mkdtemp(), "grid.xyz")
+>>> path = "grid.xyz"
 >>> write_plot3d(path, [block])
 >>> bool(np.array_equal(read_plot3d(path).blocks[0], block))
 True
