@@ -13,6 +13,8 @@ from abc import ABC, abstractmethod
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from omffd._properties import read_only
+
 __all__ = ["BaseEmbedding"]
 
 
@@ -41,24 +43,32 @@ class BaseEmbedding(ABC):
     Attributes
     ----------
     space : Lattice or RBFSpace
-        As above.
+        As above (read-only, as every attribute).
     points, params : (N, dim) ndarray
-        As above (read-only).
+        As above (read-only arrays).
     inside : (N,) bool ndarray
-        As above (read-only).
+        As above (read-only array).
     n_outside : int
         Number of points that do not move.
+    blending : scipy.sparse.csr_matrix
+        (Subclasses) the blending matrix, whose arrays are read-only.
     """
 
+    space = read_only("_space", "Lattice or RBFSpace: The space that embeds the points.")
+    points = read_only("_points", "(N, dim) ndarray: Original coordinates (read-only).")
+    params = read_only("_params", "(N, dim) ndarray: Parametric coordinates (read-only).")
+    inside = read_only("_inside", "(N,) bool ndarray: Which points move (read-only).")
+    n_outside = read_only("_n_outside", "int: Number of points that do not move.")
+
     def __init__(self, space, points, params, inside, copy=True):
-        self.space = space
-        self.points = np.array(points, dtype=float, copy=copy or None)
-        self.params = (self.points if params is points
-                       else np.array(params, dtype=float, copy=copy or None))
-        self.inside = np.array(inside, dtype=bool, copy=copy or None)
-        for a in (self.points, self.params, self.inside):
+        self._space = space
+        self._points = np.array(points, dtype=float, copy=copy or None)
+        self._params = (self._points if params is points
+                        else np.array(params, dtype=float, copy=copy or None))
+        self._inside = np.array(inside, dtype=bool, copy=copy or None)
+        for a in (self._points, self._params, self._inside):
             a.setflags(write=False)
-        self.n_outside = int(self.inside.size - np.count_nonzero(self.inside))
+        self._n_outside = int(self._inside.size - np.count_nonzero(self._inside))
 
     # ------------------------------------------------------------------ sizes
     @property

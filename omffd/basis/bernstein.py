@@ -3,6 +3,8 @@
 import numpy as np
 from scipy.special import comb
 
+from omffd._properties import read_only
+
 __all__ = ["BernsteinBasis"]
 
 
@@ -24,18 +26,23 @@ class BernsteinBasis:
     array([[0.421875, 0.421875, 0.140625, 0.015625]])
     """
 
-    kind = "bernstein"
+    kind = property(lambda self: "bernstein", doc="str: ``\"bernstein\"``.")
+    n = read_only("_n", "int: Number of basis functions (control points per direction).")
+    degree = read_only("_degree", "int: Polynomial degree, ``n - 1``.")
+    knots = read_only("_knots", "(2 n,) ndarray: ``n`` zeros and ``n`` ones, the knot "
+                                "vector of the equivalent B-spline (read-only).")
+    breakpoints = read_only("_breakpoints", "(2,) ndarray: The span ends 0 and 1 (read-only).")
 
     def __init__(self, n_ctrl):
         if int(n_ctrl) != n_ctrl or n_ctrl < 2:
             raise ValueError(f"a Bernstein basis needs at least 2 control points, got {n_ctrl!r}")
-        self.n = int(n_ctrl)
-        self.degree = self.n - 1
-        self.knots = np.concatenate([np.zeros(self.n), np.ones(self.n)])
-        self.knots.setflags(write=False)
-        self.breakpoints = np.array([0.0, 1.0])
-        self.breakpoints.setflags(write=False)
-        self._binom = comb(self.degree, np.arange(self.n))
+        self._n = int(n_ctrl)
+        self._degree = self._n - 1
+        self._knots = np.concatenate([np.zeros(self._n), np.ones(self._n)])
+        self._breakpoints = np.array([0.0, 1.0])
+        self._binom = comb(self._degree, np.arange(self._n))
+        for table in (self._knots, self._breakpoints, self._binom):
+            table.setflags(write=False)
 
     def span_tables(self):
         """Power-basis coefficients of the functions on the single span [0, 1].

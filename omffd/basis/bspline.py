@@ -6,6 +6,8 @@ over the degree only, never over points.
 
 import numpy as np
 
+from omffd._properties import read_only
+
 __all__ = ["BSplineBasis", "open_uniform_knots", "greville_abscissae"]
 
 
@@ -98,11 +100,16 @@ class BSplineBasis:
     array([1., 1., 1.])
     """
 
-    kind = "bspline"
+    kind = property(lambda self: "bspline", doc="str: ``\"bspline\"``.")
+    n = read_only("_n", "int: Number of basis functions (control points per direction).")
+    degree = read_only("_degree", "int: Polynomial degree ``p``.")
+    knots = read_only("_knots", "(n + p + 1,) ndarray: The knot vector (read-only).")
+    breakpoints = read_only("_breakpoints",
+                            "ndarray: The distinct knots in [0, 1], span ends (read-only).")
 
     def __init__(self, n_ctrl, degree, knots=None):
-        self.n, self.degree = _check_counts(n_ctrl, degree)
-        p, n = self.degree, self.n
+        self._n, self._degree = _check_counts(n_ctrl, degree)
+        p, n = self._degree, self._n
         if knots is None:
             knots = open_uniform_knots(n, p)
         else:
@@ -132,9 +139,8 @@ class BSplineBasis:
                 raise ValueError(f"the end knots 0 and 1 may repeat at most degree + 1 = "
                                  f"{p + 1} times")
         knots.setflags(write=False)
-        self.knots = knots
-        self.breakpoints = np.unique(knots[p : n + 1])
-        self.breakpoints.setflags(write=False)
+        self._knots = knots
+        self._breakpoints = np.unique(knots[p : n + 1])
         coef, self._lo, self._width = self._span_polynomials()
         # contiguous (span, function) tables per power of tau, for fast gathers
         self._coef_by_power = np.ascontiguousarray(coef.transpose(2, 0, 1))
@@ -142,6 +148,9 @@ class BSplineBasis:
         self._dcoef_by_power = np.ascontiguousarray(
             (k * self._coef_by_power[1:]) / self._width[None, :, None]
         )
+        for table in (self._breakpoints, self._lo, self._width, self._coef_by_power,
+                      self._dcoef_by_power):
+            table.setflags(write=False)
 
     def span_tables(self):
         """Power-basis coefficients of the nonzero functions on each knot span.

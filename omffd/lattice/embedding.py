@@ -4,6 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from omffd._parallel import parallel, workers
+from omffd._properties import read_only_sparse
 from omffd.embedding import BaseEmbedding
 from omffd.lattice.evaluation import outer
 
@@ -104,7 +105,7 @@ class Embedding(BaseEmbedding):
             :attr:`blending`, shape (N, n), :attr:`csr_nbytes` bytes.
         """
         if self._csr is None:
-            self._csr = self._build_csr()
+            self._csr = read_only_sparse(self._build_csr())
             self._csr_blocks = self._row_blocks(self._csr)
         return self._csr
 

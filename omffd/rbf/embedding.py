@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._properties import read_only_sparse
 from omffd.embedding import BaseEmbedding
 
 __all__ = ["RBFEmbedding"]
@@ -121,7 +122,7 @@ class RBFEmbedding(BaseEmbedding):
         """
         if self._csr is None:
             self._check_dense("blending")
-            self._csr = self._dense_to_csr(self._apply(self.space.H))
+            self._csr = read_only_sparse(self._dense_to_csr(self._apply(self.space.H)))
         return self._csr
 
     def blending_gradient(self, physical=True):

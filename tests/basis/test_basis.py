@@ -92,3 +92,39 @@ def test_bspline_rejects_bad_input(kwargs, match):
 def test_bernstein_rejects_single_point():
     with pytest.raises(ValueError, match="at least 2 control points"):
         BernsteinBasis(1)
+
+
+# ---------------------------------------------------------------- read-only state
+BASES = [lambda: BSplineBasis(6, 3), lambda: BSplineBasis(5, 2, [0, 0, 0, .3, .3, 1, 1, 1]),
+         lambda: BernsteinBasis(4)]
+
+
+@pytest.mark.parametrize("make", BASES)
+@pytest.mark.parametrize("name, value", [("n", 9), ("degree", 5), ("knots", np.zeros(10)),
+                                         ("breakpoints", np.zeros(2)), ("kind", "bernstein")])
+def test_basis_state_cannot_be_reassigned(make, name, value):
+    # `lat.bases[0].degree = 5` used to be accepted, and the next embedding failed deep in
+    # numpy ("invalid entry in coordinates array")
+    basis = make()
+    before = getattr(basis, name)
+    with pytest.raises(AttributeError, match=name):
+        setattr(basis, name, value)
+    assert np.array_equal(getattr(basis, name), before)
+
+
+@pytest.mark.parametrize("make", BASES)
+def test_basis_arrays_and_tables_are_read_only(make):
+    basis = make()
+    u = np.linspace(0.0, 1.0, 7)
+    first, values, _ = basis.evaluate(u)
+    for array in (basis.knots, basis.breakpoints):
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0.5
+    for table in basis.span_tables():  # a view of the basis's state is read-only; a copy is
+        if table.flags.writeable:      # the caller's
+            table[...] = 0.5
+        else:
+            with pytest.raises(ValueError, match="read-only"):
+                table[...] = 0.5
+    again = basis.evaluate(u)
+    assert np.array_equal(again[0], first) and np.array_equal(again[1], values)
