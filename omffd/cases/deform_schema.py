@@ -79,7 +79,8 @@ SCHEMA = CaseSchema(
              "one support radius for every centre, instead of the support rule"),
             ("polynomial", boolean(), True, "include the linear polynomial term (Eqs. 6, 9)"),
             ("value", number(0.0, 1.0, lo_open=True, hi_open=True), 0.2,
-             "kernel value at the second-nearest centre for the support rule"),
+             "kernel value at the second-nearest centre for the support rule (not with "
+             "radius)"),
         ],
         "manipulation": [
             ("method", choice("physics", "linear", "corotational"), "physics",
@@ -188,9 +189,10 @@ def check_space(data, values, src):
     if ("centres" in rbf) == ("centres_file" in rbf):
         raise ValueError(f"{src}: [rbf]: give centres or centres_file"
                          + (", not both" if "centres" in rbf else ""))
-    if "radius" in rbf and "support" in rbf:
-        raise _err(src, "rbf", "radius", "a radius replaces the support rule: give support "
-                   "or radius, not both")
+    for rule in ("support", "value"):
+        if "radius" in rbf and rule in rbf:
+            raise _err(src, "rbf", "radius", f"a radius replaces the support rule (which "
+                       f"{rule} sets): give {rule} or radius, not both")
     return "rbf centres" if "centres" in rbf else "rbf file"
 
 

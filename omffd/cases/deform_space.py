@@ -37,11 +37,11 @@ def build_space(case):
     """
     if case.space_kind.startswith("rbf"):
         rbf = case.values["rbf"]
-        kw = dict(polynomial=rbf["polynomial"], value=rbf["value"])
+        kw = dict(polynomial=rbf["polynomial"])
         if rbf["radius"] is not None:
             kw["radius"] = rbf["radius"]
         else:
-            kw["support"] = rbf["support"]
+            kw.update(support=rbf["support"], value=rbf["value"])
         return _library(case, "[rbf]", lambda: RBFSpace(case.space_points, **kw))
     lat = case.values["lattice"]
     damping = None

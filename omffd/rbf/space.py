@@ -65,17 +65,18 @@ class RBFSpace(Space):
     ----------
     centres : (n, dim) array_like
         Centre coordinates ``P`` (dim 2 or 3), pairwise distinct; copied.
-    support : {"centre", "global"}
+    support : {"centre", "global"}, optional
         Support-radius rule of Sec. II.B (``phi = 0.2`` at the second-nearest centre, see
-        :func:`omffd.rbf.kernel.support_radii`): one radius per centre (default; ``M`` is
-        then non-symmetric) or one global radius (the largest per-centre one).
+        :func:`omffd.rbf.kernel.support_radii`): one radius per centre (default ``"centre"``;
+        ``M`` is then non-symmetric) or one global radius (the largest per-centre one).
     radius : float or (n,) array_like, optional
-        Support radius ``R = 1 / alpha`` given directly (global, or one per centre); overrides
-        ``support``.
+        Support radius ``R = 1 / alpha`` given directly (global, or one per centre), instead
+        of the support rule: ``support`` and ``value`` may then not be given.
     polynomial : bool
         Include the linear polynomial term and its side conditions (Eqs. (6), (9)).
-    value : float
-        Kernel value at the second-nearest centre for the support rule (default 0.2).
+    value : float, optional
+        Kernel value in (0, 1) at the second-nearest centre for the support rule (default
+        0.2, the seed paper's).
 
     Attributes
     ----------
@@ -103,8 +104,7 @@ class RBFSpace(Space):
     True
     """
 
-    def __init__(self, centres, *, support="centre", radius=None, polynomial=True,
-                 value=SUPPORT_VALUE):
+    def __init__(self, centres, *, support=None, radius=None, polynomial=True, value=None):
         try:
             c = np.array(centres, dtype=float)
         except (TypeError, ValueError):
@@ -118,6 +118,12 @@ class RBFSpace(Space):
             raise ValueError(f"centres must be finite; centres {bad[:10].tolist()} are not")
         if not isinstance(polynomial, (bool, np.bool_)):
             raise TypeError(f"polynomial must be a bool, got {type(polynomial).__name__}")
+        if radius is not None and (support is not None or value is not None):
+            rule = "support" if support is not None else "value"
+            raise ValueError(f"radius and {rule}: a given radius replaces the support rule "
+                             f"that {rule} sets (it would be ignored): pass one of them")
+        support = "centre" if support is None else support
+        value = SUPPORT_VALUE if value is None else value
         if not isinstance(support, str) or support not in _SUPPORTS:
             raise ValueError(f"support must be one of {_SUPPORTS}, got {support!r}")
         self._polynomial = bool(polynomial)

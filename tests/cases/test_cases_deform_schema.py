@@ -254,7 +254,11 @@ RULES = [
     (lambda c: c.update(rbf={"centres": CENTRES, "centres_file": "c.txt"}, lattice=None)
      or c.pop("lattice"), r"\[rbf\]: give centres or centres_file, not both"),
     (lambda c: c.update(rbf={"centres": CENTRES, "radius": 1.0, "support": "global"})
-     or c.pop("lattice"), r"\[rbf\] radius: a radius replaces the support rule"),
+     or c.pop("lattice"), r"\[rbf\] radius: a radius replaces the support rule \(which "
+                          r"support sets\): give support or radius, not both"),
+    (lambda c: c.update(rbf={"centres": CENTRES, "radius": 1.0, "value": 0.3})  # was ignored
+     or c.pop("lattice"), r"\[rbf\] radius: a radius replaces the support rule \(which "
+                          r"value sets\): give value or radius, not both"),
     (lambda c: c.update(rbf={"centres": CENTRES}, manipulation={"energy": "box"})
      or c.pop("lattice"), r'\[manipulation\] energy: "box" integrates over a lattice'),
     (lambda c: c.update(rbf={"centres": CENTRES}, manipulation={"freeze": "all"})

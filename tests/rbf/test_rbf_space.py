@@ -278,6 +278,28 @@ def test_options_of_the_wrong_type_are_rejected_up_front(kwargs, exc, match):
         RBFSpace(grid((3, 3), [0.0, 0.0], [1.0, 1.0]), **kwargs)
 
 
+@pytest.mark.parametrize("rule", [{"value": 0.5}, {"value": 0.2}, {"support": "global"},
+                                  {"support": "centre"}])
+def test_a_radius_with_a_support_rule_option_is_refused(rule):
+    # value (and support) only set the support rule; with radius they were silently ignored
+    (name,) = rule
+    with pytest.raises(ValueError, match=rf"^radius and {name}: a given radius replaces the "
+                                         rf"support rule that {name} sets \(it would be "
+                                         r"ignored\): pass one of them$"):
+        RBFSpace(grid((3, 3), [0.0, 0.0], [1.0, 1.0]), radius=0.8, **rule)
+
+
+def test_value_sets_the_kernel_at_the_second_nearest_centre():
+    from omffd.rbf.kernel import wendland_c2
+
+    centres = grid((3, 3), [0.0, 0.0], [1.0, 1.0])
+    for value in (0.2, 0.5):
+        space = RBFSpace(centres, value=value)
+        # every centre of this grid (spacing 0.5) has two neighbours at distance 0.5
+        np.testing.assert_allclose(wendland_c2(0.5 / space.radius), value, rtol=1e-12)
+    assert RBFSpace(centres).radius.tolist() == RBFSpace(centres, value=0.2).radius.tolist()
+
+
 def test_gradient_grams_take_no_lattice_assembly_method():
     space = RBFSpace(grid((3, 3), [0.0, 0.0], [1.0, 1.0]))
     with pytest.raises(ValueError, match="method must be 'auto' for RBF centres"):
