@@ -1,6 +1,9 @@
-"""Read-only state: a property that returns a stored value and cannot be set, read-only arrays."""
+"""Read-only state: properties without setters, read-only arrays, options fixed at construction."""
 
-__all__ = ["read_only", "read_only_sparse"]
+import functools
+import inspect
+
+__all__ = ["FixedOptions", "read_only", "read_only_sparse"]
 
 
 def read_only(name, doc):
@@ -53,3 +56,41 @@ def read_only_sparse(matrix):
     for array in (matrix.data, matrix.indices, matrix.indptr):
         array.setflags(write=False)
     return matrix
+
+
+@functools.lru_cache(maxsize=None)
+def _parameters(cls):
+    """Names of the parameters of ``cls.__init__`` (of a class, never of an instance)."""
+    return frozenset(p for p in inspect.signature(cls.__init__).parameters if p != "self")
+
+
+class FixedOptions:
+    """Refuse assigning an attribute named like a constructor argument after construction.
+
+    The options of these objects are read once, when they are built: ``dm.freeze = "all"``
+    or ``lat.knots = ...`` would create an attribute nothing reads. Such an assignment
+    raises ``AttributeError`` saying so; other names (a user's own label, say) are not
+    affected, and read-only properties refuse assignment themselves.
+
+    Examples
+    --------
+    >>> class Net(FixedOptions):
+    ...     def __init__(self, n=4):
+    ...         self._n = n
+    >>> net = Net()
+    >>> net.n = 5
+    Traceback (most recent call last):
+    ...
+    AttributeError: Net.n is fixed at construction (a new value would not be used): make a new Net
+    >>> net.label = "mine"
+    """
+
+    __slots__ = ()
+
+    def __setattr__(self, name, value):
+        """Set an attribute, unless it is named like a constructor argument."""
+        cls = type(self)
+        if name in _parameters(cls):
+            raise AttributeError(f"{cls.__name__}.{name} is fixed at construction (a new "
+                                 f"value would not be used): make a new {cls.__name__}")
+        super().__setattr__(name, value)

@@ -13,12 +13,13 @@ from abc import ABC, abstractmethod
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
-from omffd._properties import read_only
+from omffd._properties import FixedOptions, read_only
+from omffd._validation import float_array
 
 __all__ = ["BaseEmbedding"]
 
 
-class BaseEmbedding(ABC):
+class BaseEmbedding(FixedOptions, ABC):
     """Points embedded in a deformation space, moved by ``dx = b dP`` (Eqs. (3), (15)).
 
     Subclasses store ``b`` in their own form and implement :meth:`_displacement`,
@@ -126,10 +127,8 @@ class BaseEmbedding(ABC):
         (n, dim) ndarray
             ``dP`` itself if it is already a float array (never modified).
         """
-        dP = np.asarray(dP, dtype=float)
         want = (self.space.n, self.space.dim)
-        if dP.shape != want:
-            raise ValueError(f"dP must have shape (n, dim) = {want}, got {dP.shape}")
+        dP = float_array(dP, "dP", want, f"(n, dim) = {want}")
         if not np.isfinite(dP).all():
             raise ValueError("dP must be finite")
         return dP
@@ -146,7 +145,7 @@ class BaseEmbedding(ABC):
         -------
         (N, k) ndarray
         """
-        v = np.asarray(v, dtype=float)
+        v = float_array(v, "v")
         if v.ndim != 2 or v.shape[0] != self.n_points:
             raise ValueError(f"v must have shape (N, k) with N = {self.n_points}, got {v.shape}")
         return v

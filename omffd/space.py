@@ -30,6 +30,8 @@ import abc
 
 import numpy as np
 
+from omffd._properties import FixedOptions
+from omffd._validation import float_array
 from omffd.embedding import BaseEmbedding
 
 __all__ = ["Space", "SpaceEmbedding", "check_points"]
@@ -40,7 +42,7 @@ __all__ = ["Space", "SpaceEmbedding", "check_points"]
 SpaceEmbedding = BaseEmbedding
 
 
-class Space(abc.ABC):
+class Space(FixedOptions, abc.ABC):
     """A deformation space: ``n`` control points whose displacements move embedded points.
 
     Subclasses implement the abstract members; :meth:`check_dp` is shared. Every attribute
@@ -173,10 +175,7 @@ class Space(abc.ABC):
         (n, dim) ndarray
             ``dP`` as floats (not a copy when it already is one).
         """
-        dP = np.asarray(dP, dtype=float)
-        if dP.shape != (self.n, self.dim):
-            raise ValueError(f"dP must have shape (n, dim) = {(self.n, self.dim)}, got "
-                             f"{dP.shape}")
+        dP = float_array(dP, "dP", (self.n, self.dim), f"(n, dim) = {(self.n, self.dim)}")
         if not np.all(np.isfinite(dP)):
             raise ValueError("dP must be finite")
         return dP

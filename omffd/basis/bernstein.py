@@ -3,12 +3,12 @@
 import numpy as np
 from scipy.special import comb
 
-from omffd._properties import read_only
+from omffd._properties import FixedOptions, read_only
 
 __all__ = ["BernsteinBasis"]
 
 
-class BernsteinBasis:
+class BernsteinBasis(FixedOptions):
     """The ``degree + 1`` Bernstein polynomials of one parametric direction on [0, 1].
 
     ``B_i(u) = C(l, i) u^i (1 - u)^(l - i)`` with ``l = degree`` (Eq. (2) of the seed paper).

@@ -6,7 +6,7 @@ over the degree only, never over points.
 
 import numpy as np
 
-from omffd._properties import read_only
+from omffd._properties import FixedOptions, read_only
 
 __all__ = ["BSplineBasis", "open_uniform_knots", "greville_abscissae"]
 
@@ -72,7 +72,7 @@ def _check_counts(n_ctrl, degree):
     return int(n_ctrl), int(degree)
 
 
-class BSplineBasis:
+class BSplineBasis(FixedOptions):
     """The ``n`` B-spline basis functions of one parametric direction on [0, 1].
 
     Parameters

@@ -10,10 +10,13 @@ import abc
 
 import numpy as np
 
+from omffd._properties import FixedOptions
+from omffd._validation import float_array
+
 __all__ = ["Manipulation"]
 
 
-class Manipulation(abc.ABC):
+class Manipulation(FixedOptions, abc.ABC):
     """Control point displacements ``dP`` (n, dim) from pilot displacements ``dX`` (q, dim).
 
     Subclasses set, in their constructor, the read-only members below and implement
@@ -119,11 +122,8 @@ class Manipulation(abc.ABC):
             computed without overflow.
         """
         sel = self.pilot_mask.ravel()
+        want = float_array(dX, "dX", (self.q, self.dim), f"(q, dim) = {(self.q, self.dim)}")
         got = self.pilot_embedding.displacement(dP).ravel()[sel]
-        want = np.asarray(dX, dtype=float)
-        if want.shape != (self.q, self.dim):
-            raise ValueError(f"dX must have shape (q, dim) = {(self.q, self.dim)}, got "
-                             f"{want.shape}")
         diff = got - want.ravel()[sel]
         scale = np.abs(diff).max()
         if not scale > 0:

@@ -22,7 +22,9 @@ consistent tangent (:func:`omffd.manipulation.corotational_tangent.tangent_stiff
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import read_only
+from omffd._validation import integer, positive_real
 from omffd.lattice.lattice import Lattice
 from omffd.manipulation.base import Manipulation
 from omffd.manipulation.corotational_tangent import (
@@ -73,7 +75,7 @@ class CorotationalManipulation(Manipulation):
                  regularization=0.0):
         if method != "physics":
             raise ValueError(f"method must be 'physics' for the corotational energy, got "
-                             f"{method!r} (the direct linear method has no energy)")
+                             f"{plain(method)} (the direct linear method has no energy)")
         self._linear = DirectManipulation(
             space, pilots, method="physics", energy=energy, poisson=poisson, freeze=freeze,
             fixed=fixed, symmetry=symmetry, constraints=constraints, pilot_mask=pilot_mask,
@@ -196,14 +198,24 @@ class CorotationalManipulation(Manipulation):
         dV : (k,) array_like, optional
             Right-hand sides of the linear constraints.
         tol : float
-            Stop when the largest change of ``dP`` is below ``tol`` times its size.
+            Stop when the largest change of ``dP`` is at most ``tol`` times its size; a
+            positive number.
         max_iter : int
-            Iteration limit; a ValueError is raised if it is reached.
+            Iteration limit, >= 1; a ValueError is raised if it is reached.
 
         Returns
         -------
         dP : (n, dim) ndarray
+
+        Raises
+        ------
+        TypeError, ValueError
+            For a ``dX``, ``dV``, ``tol`` or ``max_iter`` of the wrong type, shape or range
+            (before any iteration), or iterations that do not converge.
         """
+        tol = positive_real(tol, "tol", "a positive number (a relative step)")
+        max_iter = integer(max_iter, "max_iter", lo=1)
+        self._linear.constraint_rhs(dX, dV)  # names a bad dX or dV before any work
         key = (np.asarray(dX, dtype=float).tobytes(),
                None if dV is None else np.asarray(dV, dtype=float).tobytes(), tol, max_iter)
         if self._last is not None and self._last[0] == key:

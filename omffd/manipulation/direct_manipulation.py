@@ -4,6 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from omffd._properties import read_only
+from omffd._validation import float_array, integer
 from omffd.manipulation.base import Manipulation
 from omffd.manipulation.checks import (
     assemble_energy,
@@ -226,10 +227,7 @@ class DirectManipulation(EnergyHooks, Manipulation):
         (r,) ndarray
             One value per active row: prescribed pilot components, then linear constraints.
         """
-        dX = np.asarray(dX, dtype=float)
-        if dX.shape != (self.q, self.dim):
-            raise ValueError(f"dX must have shape (q, dim) = {(self.q, self.dim)}, got "
-                             f"{dX.shape}")
+        dX = float_array(dX, "dX", (self.q, self.dim), f"(q, dim) = {(self.q, self.dim)}")
         return rhs_values(dX, dV, self._pilot_rows, self._lin_dv, self._lin_norm, self._active,
                           self.dim)
 
@@ -317,9 +315,9 @@ class DirectManipulation(EnergyHooks, Manipulation):
             Columns of the components outside ``pilot_mask``, or locked by fixed control
             points, are zero.
         """
+        r = self.constraint_rhs(dX, dV)  # checks dX and dV whatever the constraints
         if not self._geometric:
             return self._pilot_columns(self._row_op[:, : self._n_active_pilot_rows])
-        r = self.constraint_rhs(dX, dV)
         u, mu = hold_geometric(self._solver, self._geometric, self._free, self.expand,
                                self._row_op @ r)
         hess, grad = bordered_system(self._hess, self._geometric, mu, self.expand(u), self._free)
@@ -342,9 +340,8 @@ class DirectManipulation(EnergyHooks, Manipulation):
         -------
         (N, dim) ndarray
         """
-        if not (0 <= pilot < self.q and 0 <= component < self.dim):
-            raise ValueError(f"pilot must be in 0..{self.q - 1} and component in "
-                             f"0..{self.dim - 1}, got {pilot}, {component}")
+        pilot = integer(pilot, "pilot", 0, self.q - 1)
+        component = integer(component, "component", 0, self.dim - 1)
         col = self.operator[:, pilot * self.dim + component].reshape(self.n, self.dim)
         return embedding.displacement(col)
 

@@ -5,7 +5,7 @@ import numbers
 import numpy as np
 from scipy.spatial import cKDTree
 
-from omffd._properties import read_only
+from omffd._properties import FixedOptions, read_only
 from omffd.space import Space
 
 __all__ = ["EnergyDomain"]
@@ -13,7 +13,7 @@ __all__ = ["EnergyDomain"]
 _KINDS = ("box", "points", "mesh_nodes", "distance")
 
 
-class EnergyDomain:
+class EnergyDomain(FixedOptions):
     """Where and with which weights the elastic energy is integrated.
 
     Build one with a class method:

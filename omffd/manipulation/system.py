@@ -11,6 +11,8 @@ that every later solve is the product ``u = op r`` (skip mode).
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._messages import plain
+from omffd._validation import float_array
 from omffd.manipulation.checks import AXES
 from omffd.manipulation.kkt import KKTSolver, dependent_rows
 from omffd.manipulation.least_squares import least_squares_operator
@@ -254,9 +256,15 @@ def rhs_values(dX, dV, pilot_rows, dv_default, norms, active, dim):
     if dV is None:
         dv = dv_default
     else:
-        dv = np.asarray(dV, dtype=float).ravel()
-        if dv.shape != dv_default.shape or not np.all(np.isfinite(dv)):
-            raise ValueError(f"dV must be {dv_default.size} finite values")
+        k = dv_default.size
+        want = f"{k} finite value{'s' * (k != 1)}, one per linear constraint" if k else (
+            "None (or empty): there are no linear constraints")
+        dv = float_array(dV, "dV").ravel()
+        if dv.shape != dv_default.shape:
+            raise ValueError(f"dV must be {want}, got {dv.size} value"
+                             f"{'' if dv.size == 1 else 's'} ({plain(dV)})")
+        if not np.all(np.isfinite(dv)):
+            raise ValueError(f"dV must be {want}, got {plain(dV)}")
     r = np.concatenate([vals, dv / norms if dv.size else dv])
     locked = np.flatnonzero(~active & (r != 0))
     if locked.size:
@@ -264,5 +272,5 @@ def rhs_values(dX, dV, pilot_rows, dv_default, norms, active, dim):
         raise ValueError(
             f"pilot {i} cannot move in {AXES[a]}: every control point of its support is fixed "
             f"in that direction (frozen border, symmetry plane or fixed points), so its "
-            f"displacement must be 0, got {r[locked[0]]!r}")
+            f"displacement must be 0, got {plain(r[locked[0]])}")
     return r[active]
