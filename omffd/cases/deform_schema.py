@@ -40,7 +40,7 @@ SCHEMA = CaseSchema(
              "deformed mesh file; never the input (by any name) unless --in-place, never an "
              "existing file unless --overwrite. A Plot3D input is written as Plot3D; a meshio "
              "input in any format whose writer keeps all its cells (.vtu .vtk .xdmf .msh .su2 "
-             ".cgns .med .mesh .bdf .avs .inp .stl .off .obj .ply)."),
+             ".cgns .med .mesh .avs .inp .stl .off .obj .ply; not Nastran .bdf)."),
         ],
         "lattice": [
             ("file", filename(), None,

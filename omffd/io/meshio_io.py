@@ -41,7 +41,8 @@ _LINEAR = ("vertex", "line", "triangle", "quad") + _VOLUME
 
 #: Output formats: meshio format name -> (extensions, cell types its meshio writer keeps
 #: (None: every type), point dimension it needs (None: 2 or 3), needs h5py). Each claim is
-#: checked by writing and reading back a mesh of every linear cell type
+#: checked by writing and reading back a mesh of every linear cell type, and every format
+#: by a round trip of coordinates from 1e-7 to 1e7 of both signs, which comes back exactly
 #: (tests/io/test_io_meshio_io.py).
 WRITERS = {
     "vtu": ((".vtu",), None, None, False),
@@ -53,7 +54,6 @@ WRITERS = {
     "cgns": ((".cgns",), ("tetra",), 3, True),
     "med": ((".med",), _LINEAR[1:], None, True),
     "medit": ((".mesh", ".meshb"), _LINEAR[1:], None, False),
-    "nastran": ((".bdf", ".fem", ".nas"), _LINEAR[1:], None, False),
     "avsucd": ((".avs",), _LINEAR[1:], None, False),
     "abaqus": ((".inp",), _LINEAR[1:-1], None, False),
     "stl": ((".stl",), ("triangle",), None, False),
@@ -63,6 +63,17 @@ WRITERS = {
 }
 
 _EXTENSIONS = {ext: fmt for fmt, (exts, *_) in WRITERS.items() for ext in exts}
+
+#: Formats meshio writes that omffd refuses, with their extensions and the reason: meshio
+#: 5.3's Nastran writer asserts that each coordinate fits a 16-character field, which a
+#: negative coordinate with 12 significant digits (``-0.123456789012``) does not, so it fails
+#: after the computation on ordinary meshes; rounding the coordinates would move the points.
+REFUSED = {
+    "nastran": ((".bdf", ".fem", ".nas"),
+                "meshio's Nastran writer fails on ordinary coordinates (they must fit "
+                "16-character fields)"),
+}
+_REFUSED_EXTENSIONS = {ext: fmt for fmt, (exts, _) in REFUSED.items() for ext in exts}
 
 
 def _meshio():
@@ -171,16 +182,23 @@ def mesh_format(path, file_format=None):
     Raises
     ------
     ValueError
-        If the extension (or ``file_format``) is not one of :data:`WRITERS`; the message
-        names the file and lists the known extensions.
+        If the extension (or ``file_format``) is not one of :data:`WRITERS` (or is one of
+        :data:`REFUSED`, with the reason); the message names the file and lists the known
+        extensions.
     """
     name = os.fspath(path)
+    ext = os.path.splitext(name)[1].lower()
+    refused = file_format if file_format in REFUSED else _REFUSED_EXTENSIONS.get(
+        ext if file_format is None else None)
+    if refused is not None:
+        raise ValueError(f"cannot write {name}: {refused} output is not supported: "
+                         f"{REFUSED[refused][1]}; known mesh extensions: "
+                         f"{' '.join(_EXTENSIONS)}")
     if file_format is not None:
         if file_format not in WRITERS:
             raise ValueError(f"cannot write {name}: unknown mesh format {file_format!r}; "
                              f"known formats: {', '.join(WRITERS)}")
         return file_format
-    ext = os.path.splitext(name)[1].lower()
     if ext not in _EXTENSIONS:
         what = f"unknown mesh extension {ext!r}" if ext else "no extension"
         raise ValueError(f"cannot write {name}: {what}; known mesh extensions: "

@@ -139,6 +139,8 @@ def quad_vtu(folder):
     ("out.stl", r"cannot write out\.stl: the stl format holds only triangle cells, not quad"),
     ("out.foo", r"cannot write out\.foo: unknown mesh extension '\.foo'; known mesh extensions"),
     ("out.xyz", r"cannot write out\.xyz: a Plot3D file holds structured blocks"),
+    ("out.bdf", r"cannot write out\.bdf: nastran output is not supported: meshio's Nastran "
+                r"writer fails on ordinary coordinates"),   # it failed after the computation
 ])
 def test_meshio_output_refused_up_front(quad_vtu, capsys, no_work, output, message):
     write_case(output, input="quads.vtu")

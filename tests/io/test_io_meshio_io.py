@@ -1,4 +1,5 @@
 import os
+import re
 import sys
 
 import numpy as np
@@ -203,3 +204,64 @@ def test_su2_needs_interior_cells(tmp_path):
                                          r"pyramid cells \(triangle are only boundary"):
         check_mesh_output(tmp_path / "s.su2", ["triangle"], 3)
     assert check_mesh_output(tmp_path / "s.su2", ["tetra", "triangle"], 3) == "su2"
+
+
+# ------------------------------------------------------------------ Nastran refused, coordinates
+@pytest.mark.parametrize("name, file_format", [("out.bdf", None), ("out.fem", None),
+                                               ("OUT.NAS", None), ("out.txt", "nastran")])
+def test_nastran_output_is_refused_up_front(tmp_path, shell, name, file_format):
+    # meshio's Nastran writer asserted on ordinary coordinates after the computation:
+    # "cannot write mesh file 'o/qo.bdf': AssertionError: "
+    pts, tet, _ = shell
+    message = (f"cannot write {tmp_path / name}: nastran output is not supported: meshio's "
+               "Nastran writer fails on ordinary coordinates (they must fit 16-character "
+               "fields); known mesh extensions: .vtu ")
+    with pytest.raises(ValueError, match="^" + re.escape(message)):
+        check_mesh_output(tmp_path / name, ["tetra"], 3, file_format=file_format)
+    with pytest.raises(ValueError, match="^" + re.escape(message)):
+        write_mesh(tmp_path / name, (pts, {"tetra": tet}), file_format=file_format)
+    assert os.listdir(tmp_path) == []
+
+
+def test_meshio_nastran_writer_still_fails_on_ordinary_coordinates(tmp_path):
+    # the reason for refusing it: when this starts to pass, Nastran can go back in WRITERS
+    pts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-0.123456789012345, 1.0, 0.0]])
+    with pytest.raises(AssertionError):
+        meshio.write(tmp_path / "t.bdf", meshio.Mesh(pts, [("triangle", [[0, 1, 2]])]))
+
+
+def _round_trip_cases():
+    from omffd.io.meshio_io import WRITERS
+
+    for fmt, (exts, keeps, needs_dim, _) in WRITERS.items():
+        for dim in (2, 3):
+            if needs_dim not in (None, dim):
+                continue
+            cell = ("tetra" if dim == 3 else "triangle") if fmt in ("su2", "cgns") else (
+                "triangle")
+            if keeps is not None and cell not in keeps:
+                continue
+            yield pytest.param(fmt, exts[0] if exts else ".msh", cell, dim,
+                               id=f"{fmt}-{dim}d")
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # meshio's STL reader
+@pytest.mark.parametrize("fmt, ext, cell, dim", list(_round_trip_cases()))
+def test_every_output_format_round_trips_ordinary_coordinates(tmp_path, fmt, ext, cell, dim):
+    from omffd.io.meshio_io import WRITERS
+
+    if WRITERS[fmt][3]:
+        pytest.importorskip("h5py")
+    rng = np.random.default_rng(7)
+    corners = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    nodes = [0, 1, 2, 3] if cell == "tetra" else [0, 1, 2]
+    for scale in (1e-7, 1e-3, 1.0, 1e4, 1e7):  # both signs, 15-17 significant digits
+        pts = ((corners + rng.uniform(-0.3, 0.3, corners.shape)) * scale
+               * rng.choice([-1.0, 1.0], size=corners.shape))[:, :dim]
+        path = tmp_path / f"m{scale:g}{ext}"
+        write_mesh(path, (pts, [(cell, np.array([nodes]))]), file_format=fmt)
+        back = read_mesh(path, file_format="gmsh" if fmt == "gmsh22" else fmt)
+        (kept,) = [c.data[0] for c in back.cells if c.type == cell]
+        np.testing.assert_array_equal(back.points[kept, :dim], pts[nodes])
+        if back.points.shape[1] > dim:
+            assert not back.points[:, dim:].any()
