@@ -8,20 +8,32 @@ it as a user typed it: ``[5.0, 0.0]``, ``-1.0``.
 
 import numpy as np
 
-__all__ = ["plain"]
+__all__ = ["as_python", "plain"]
 
 #: Longest text of one value in a message; longer ones end in " ...".
 MAX_CHARS = 80
 
 
-def _python(value):
-    """Return ``value`` with numpy scalars and arrays replaced by Python numbers and lists."""
+def as_python(value):
+    """Return ``value`` with numpy scalars and arrays replaced by Python numbers and lists.
+
+    Parameters
+    ----------
+    value : object
+        A number, an array, or a list or tuple of them (anything else is returned as is).
+
+    Returns
+    -------
+    object
+        Arrays and lists of more than :data:`MAX_CHARS` items are cut to that many (they are
+        for messages, which cut them anyway).
+    """
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
         return value[:MAX_CHARS].tolist() if value.ndim else value.item()  # the rest is cut
     if isinstance(value, (list, tuple)):
-        items = [_python(v) for v in value[:MAX_CHARS]]
+        items = [as_python(v) for v in value[:MAX_CHARS]]
         return tuple(items) if isinstance(value, tuple) else items
     return value
 
@@ -49,7 +61,7 @@ def plain(value, limit=MAX_CHARS):
     >>> plain("box"), plain(np.int64(3)), plain(np.True_)
     ("'box'", '3', 'True')
     """
-    text = repr(_python(value))
+    text = repr(as_python(value))
     if len(text) > limit:
         close = {"[": "]", "(": ")"}.get(text[0], "")
         text = text[: limit - 4 - len(close)] + " ..." + close

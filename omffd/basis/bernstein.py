@@ -3,6 +3,7 @@
 import numpy as np
 from scipy.special import comb
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 
 __all__ = ["BernsteinBasis"]
@@ -35,7 +36,8 @@ class BernsteinBasis(FixedOptions):
 
     def __init__(self, n_ctrl):
         if int(n_ctrl) != n_ctrl or n_ctrl < 2:
-            raise ValueError(f"a Bernstein basis needs at least 2 control points, got {n_ctrl!r}")
+            raise ValueError(f"a Bernstein basis needs at least 2 control points, got "
+                             f"{plain(n_ctrl)}")
         self._n = int(n_ctrl)
         self._degree = self._n - 1
         self._knots = np.concatenate([np.zeros(self._n), np.ones(self._n)])

@@ -6,6 +6,7 @@ over the degree only, never over points.
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 
 __all__ = ["BSplineBasis", "open_uniform_knots", "greville_abscissae"]
@@ -63,11 +64,11 @@ def greville_abscissae(knots, degree):
 
 def _check_counts(n_ctrl, degree):
     if int(degree) != degree or degree < 1:
-        raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+        raise ValueError(f"degree must be an integer >= 1, got {plain(degree)}")
     if int(n_ctrl) != n_ctrl or n_ctrl < degree + 1:
         raise ValueError(
             f"a degree-{int(degree)} B-spline needs at least {int(degree) + 1} control points "
-            f"per direction, got {n_ctrl!r}"
+            f"per direction, got {plain(n_ctrl)}"
         )
     return int(n_ctrl), int(degree)
 
@@ -127,7 +128,7 @@ class BSplineBasis(FixedOptions):
             if knots[p] != 0.0 or knots[n] != 1.0:
                 raise ValueError(
                     f"knots[degree] must be 0 and knots[n_ctrl] must be 1 (the parametric "
-                    f"domain is [0, 1]), got {knots[p]!r} and {knots[n]!r}"
+                    f"domain is [0, 1]), got {plain(knots[p])} and {plain(knots[n])}"
                 )
             _, counts = np.unique(knots[p : n + 1], return_counts=True)
             if counts.size > 2 and counts[1:-1].max() > p:

@@ -23,6 +23,8 @@ import datetime
 import json
 import math
 
+from omffd._messages import as_python
+
 __all__ = ["CaseType", "boolean", "choice", "faces", "filename", "index_list", "integer",
            "number", "one_of", "points", "render", "symmetry_planes", "vector"]
 
@@ -31,7 +33,8 @@ _MAX_RENDER = 60
 
 
 def render(value):
-    """Return ``value`` as it would be written in TOML (shortened when long)."""
+    """Return ``value`` as it would be written in TOML (shortened when long; numpy plain)."""
+    value = as_python(value)
     if isinstance(value, bool):
         text = "true" if value else "false"
     elif isinstance(value, str):

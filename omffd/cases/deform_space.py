@@ -120,7 +120,7 @@ def build_manipulation(case, space, mesh, points):
     if outside.size:
         j = int(outside[0])
         where = "the lattice" if isinstance(space, Lattice) else "the support of every centre"
-        raise ValueError(f"{case.source}: [pilots][{j}] point: {render(list(pilots[j]))} lies "
+        raise ValueError(f"{case.source}: [pilots][{j}] point: {render(pilots[j].tolist())} lies "
                          f"outside {where}")
     mask = None
     if any(p["mask"] is not None for p in case.values["pilots"]):

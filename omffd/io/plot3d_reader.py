@@ -20,6 +20,7 @@ import os
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.io.plot3d_grid import PRECISIONS, Plot3DGrid
 
 __all__ = ["read_plot3d"]
@@ -51,7 +52,7 @@ def read_plot3d(path, *, dim=None):
         byte offset).
     """
     if dim is not None and dim not in (2, 3):
-        raise ValueError(f"dim must be 2, 3 or None, got {dim!r}")
+        raise ValueError(f"dim must be 2, 3 or None, got {plain(dim)}")
     with open(path, "rb") as f:
         data = f.read()
     name = os.fspath(path)

@@ -19,6 +19,7 @@ import os
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.io.atomic_file import AtomicFile, check_writable
 from omffd.io.plot3d_grid import PLOT3D_SUFFIXES, PRECISIONS, Plot3DGrid
 
@@ -60,7 +61,7 @@ def _check_blocks(blocks, iblank, dim):
     if not isinstance(blocks, (list, tuple)) or not blocks:
         raise TypeError(f"blocks must be a non-empty list of arrays, got {type(blocks).__name__}")
     if dim is not None and dim not in (2, 3):
-        raise ValueError(f"dim must be 2, 3 or None, got {dim!r}")
+        raise ValueError(f"dim must be 2, 3 or None, got {plain(dim)}")
     out = []
     for b, block in enumerate(blocks):
         arr = np.asarray(block, dtype=np.float64)
@@ -147,7 +148,7 @@ def write_plot3d(path, blocks, *, binary=False, precision="double", iblank=None,
     single block.
     """
     if precision not in PRECISIONS:
-        raise ValueError(f"precision must be 'single' or 'double', got {precision!r}")
+        raise ValueError(f"precision must be 'single' or 'double', got {plain(precision)}")
     out, ibs = _check_blocks(blocks, iblank, dim)
     target = AtomicFile(path, suffix=".tmp")
     if binary:

@@ -8,6 +8,7 @@ import numbers
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.basis import BernsteinBasis, BSplineBasis
 from omffd.lattice.damping import Damping
 
@@ -47,13 +48,13 @@ def as_ints(value, dim, name, minimum=None):
     except ValueError:
         arr = np.empty((0, 0))
     if arr.ndim > 1:
-        raise ValueError(f"{name} must be an int or {dim} ints, got {value!r}")
+        raise ValueError(f"{name} must be an int or {dim} ints, got {plain(value)}")
     items = list(arr.ravel())
     for v in items:
         integral = isinstance(v, numbers.Integral) or (
             isinstance(v, numbers.Real) and np.isfinite(v) and float(v).is_integer())
         if isinstance(v, (bool, np.bool_)) or not integral:
-            raise TypeError(f"{name} must be an int or {dim} ints, got {value!r}")
+            raise TypeError(f"{name} must be an int or {dim} ints, got {plain(value)}")
     if len(items) not in (1, dim):
         raise ValueError(f"{name} must be an int or {dim} ints (one per direction), got "
                          f"{len(items)} values")
@@ -62,7 +63,7 @@ def as_ints(value, dim, name, minimum=None):
         for d, v in enumerate(out):
             if v < minimum:
                 where = "" if len(items) == 1 else f" in direction {d}"
-                raise ValueError(f"{name} must be >= {minimum}{where}, got {value!r}")
+                raise ValueError(f"{name} must be >= {minimum}{where}, got {plain(value)}")
     return out
 
 
@@ -93,7 +94,7 @@ def lattice_bases(shape, degree, basis, knots):
                              f"direction {d} of shape {tuple(shape)} has {n}")
     if knots is not None:
         if not isinstance(knots, (list, tuple, np.ndarray)):
-            raise TypeError(f"knots must be a sequence of {dim} knot vectors, got {knots!r}")
+            raise TypeError(f"knots must be a sequence of {dim} knot vectors, got {plain(knots)}")
         if len(knots) != dim:
             raise ValueError(f"knots must give one knot vector per direction ({dim}), got "
                              f"{len(knots)}")
@@ -162,11 +163,11 @@ def box_control_points(lower, upper, shape, degree=None, basis="bspline", knots=
 
 def _as_corner(value, name):
     if isinstance(value, (str, bytes)):
-        raise TypeError(f"{name} must be 2 or 3 numbers, got {value!r}")
+        raise TypeError(f"{name} must be 2 or 3 numbers, got {plain(value)}")
     try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be 2 or 3 numbers, got {value!r}") from None
+        raise TypeError(f"{name} must be 2 or 3 numbers, got {plain(value)}") from None
 
 
 def as_damping(damping, dim):

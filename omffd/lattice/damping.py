@@ -4,6 +4,8 @@ import numbers
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["Damping"]
 
 _SIDES = ("both", "lower", "upper")
@@ -45,16 +47,16 @@ class Damping:
 
     def __init__(self, width=0.1, directions=None, sides="both"):
         if isinstance(width, (bool, np.bool_, str, bytes)):
-            raise TypeError(f"width must be a float or a sequence of floats, got {width!r}")
+            raise TypeError(f"width must be a float or a sequence of floats, got {plain(width)}")
         try:
             w = np.array(width, dtype=float)
         except (TypeError, ValueError):
-            raise TypeError(f"width must be a float or a sequence of floats, got {width!r}"
+            raise TypeError(f"width must be a float or a sequence of floats, got {plain(width)}"
                             ) from None
         if w.ndim > 1 or w.size == 0 or not np.all(np.isfinite(w)):
-            raise ValueError(f"width must be a finite float or a 1-D sequence, got {width!r}")
+            raise ValueError(f"width must be a finite float or a 1-D sequence, got {plain(width)}")
         if np.any(w <= 0) or np.any(w > 0.5):
-            raise ValueError(f"width must be in (0, 0.5] (parametric units), got {width!r}")
+            raise ValueError(f"width must be in (0, 0.5] (parametric units), got {plain(width)}")
         w.setflags(write=False)
         self._width = w
         if directions is not None:

@@ -5,6 +5,7 @@ import numbers
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omffd._messages import plain
 from omffd.space import check_points
 
 __all__ = ["invert_map", "locate_points", "parametric_coordinates"]
@@ -169,7 +170,7 @@ def locate_points(lattice, points, outside="fixed", tol=1e-12):
         raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
     if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not (
             0 <= tol < 0.5):
-        raise ValueError(f"tol must be a float in [0, 0.5), got {tol!r}")
+        raise ValueError(f"tol must be a float in [0, 0.5), got {plain(tol)}")
     pts = check_points(points, lattice.dim)
     params, converged = parametric_coordinates(lattice, pts)
     inside = (params.min(axis=1) >= -tol) & (params.max(axis=1) <= 1.0 + tol)

@@ -4,6 +4,7 @@ import numbers
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import read_only
 from omffd.lattice.affine import check_orientation, detect_affine
 from omffd.lattice.bases import as_damping, box_control_points, lattice_bases
@@ -152,7 +153,7 @@ class Lattice(Space):
         grid = read_plot3d(path)
         blocks = grid.blocks
         if isinstance(block, (bool, np.bool_)) or not isinstance(block, numbers.Integral):
-            raise TypeError(f"block must be an int, got {block!r}")
+            raise TypeError(f"block must be an int, got {plain(block)}")
         if not 0 <= block < len(blocks):
             raise ValueError(f"block must be in 0..{len(blocks) - 1} for {path}, got {block}")
         return cls(blocks[block], **kwargs)

@@ -4,6 +4,8 @@ import numbers
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["lattice_quadrature"]
 
 
@@ -27,9 +29,9 @@ def lattice_quadrature(lattice, order=None):
     """
     if order is not None and (isinstance(order, (bool, np.bool_))
                               or not isinstance(order, numbers.Integral)):
-        raise TypeError(f"order must be an int >= 1 or None, got {order!r}")
+        raise TypeError(f"order must be an int >= 1 or None, got {plain(order)}")
     if order is not None and order < 1:
-        raise ValueError(f"order must be >= 1, got {order!r}")
+        raise ValueError(f"order must be >= 1, got {plain(order)}")
     axes, wts = [], []
     for b in lattice.bases:
         k = b.degree + 1 if order is None else int(order)

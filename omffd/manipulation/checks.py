@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omffd._messages import plain
 from omffd.manipulation.constraints.base import GeometricConstraint
 from omffd.manipulation.constraints.linear import LinearConstraint
 from omffd.manipulation.energy import EnergyDomain
@@ -99,9 +100,9 @@ def _check_energy(energy):
 
 def _check_regularization(value):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"regularization must be a non-negative float, got {value!r}")
+        raise TypeError(f"regularization must be a non-negative float, got {plain(value)}")
     if not (np.isfinite(value) and value >= 0):
-        raise ValueError(f"regularization must be a non-negative float, got {value!r}")
+        raise ValueError(f"regularization must be a non-negative float, got {plain(value)}")
     return float(value)
 
 
@@ -126,7 +127,7 @@ def _check_fixed(fixed, n):
     for j, i in enumerate(idx):
         if isinstance(i, (bool, np.bool_)) or not isinstance(i, numbers.Integral):
             raise TypeError(f"fixed must hold control point indices (ints); fixed[{j}] is "
-                            f"{i!r}")
+                            f"{plain(i)}")
         if not 0 <= i < n:
             raise ValueError(f"fixed must hold control point indices in 0..{n - 1}; fixed[{j}] "
                              f"is {i}")
@@ -150,11 +151,11 @@ def _check_symmetry(symmetry, dim):
         allowed = list(range(dim)) + list(AXES[:dim])
         if isinstance(axis, (bool, np.bool_)) or axis not in allowed:
             raise ValueError(f"symmetry axis must be in 0..{dim - 1} or one of "
-                             f"{list(AXES[:dim])}, got {axis!r}")
+                             f"{list(AXES[:dim])}, got {plain(axis)}")
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or (
                 not np.isfinite(value)):
             raise TypeError(f"{where}: the plane position must be a finite number, got "
-                            f"{value!r}")
+                            f"{plain(value)}")
         out.append((AXES.index(axis) if isinstance(axis, str) else int(axis), float(value)))
     return tuple(out)
 

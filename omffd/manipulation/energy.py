@@ -5,6 +5,7 @@ import numbers
 import numpy as np
 from scipy.spatial import cKDTree
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 from omffd.space import Space
 
@@ -53,9 +54,9 @@ class EnergyDomain(FixedOptions):
                              "or .distance()")
         if order is not None and (isinstance(order, (bool, np.bool_))
                                   or not isinstance(order, numbers.Integral)):
-            raise TypeError(f"order must be an int >= 1 or None, got {order!r}")
+            raise TypeError(f"order must be an int >= 1 or None, got {plain(order)}")
         if order is not None and order < 1:
-            raise ValueError(f"order must be >= 1, got {order!r}")
+            raise ValueError(f"order must be >= 1, got {plain(order)}")
         if kind == "box":
             if points is not None or weights is not None:
                 raise ValueError("an EnergyDomain of kind 'box' takes no points or weights")
@@ -211,9 +212,9 @@ class EnergyDomain(FixedOptions):
 
 def _check_real(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {value!r}")
+        raise TypeError(f"{name} must be a real number, got {plain(value)}")
     if not np.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise ValueError(f"{name} must be finite, got {plain(value)}")
     return float(value)
 
 

@@ -20,6 +20,7 @@ import numbers
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._messages import plain
 from omffd.space import Space
 
 __all__ = ["assemble_stiffness", "check_poisson", "lame_constants"]
@@ -44,9 +45,9 @@ def lame_constants(young=1.0, poisson=0.25):
     """
     poisson = check_poisson(poisson)
     if isinstance(young, (bool, np.bool_)) or not isinstance(young, numbers.Real):
-        raise TypeError(f"young must be a positive real number, got {young!r}")
+        raise TypeError(f"young must be a positive real number, got {plain(young)}")
     if not young > 0:
-        raise ValueError(f"young must be positive, got {young!r}")
+        raise ValueError(f"young must be positive, got {plain(young)}")
     lam = poisson * young / ((1.0 + poisson) * (1.0 - 2.0 * poisson))
     mu = young / (2.0 * (1.0 + poisson))
     return lam, mu
@@ -74,9 +75,9 @@ def check_poisson(poisson):
     float
     """
     if isinstance(poisson, (bool, np.bool_)) or not isinstance(poisson, numbers.Real):
-        raise TypeError(f"poisson must be a real number in (-1, 0.5), got {poisson!r}")
+        raise TypeError(f"poisson must be a real number in (-1, 0.5), got {plain(poisson)}")
     if not (-1.0 < poisson < 0.5):
-        raise ValueError(f"poisson must be in (-1, 0.5), got {poisson!r}")
+        raise ValueError(f"poisson must be in (-1, 0.5), got {plain(poisson)}")
     return float(poisson)
 
 

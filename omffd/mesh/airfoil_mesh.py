@@ -42,6 +42,7 @@ True
 import numpy as np
 from scipy.optimize import brentq
 
+from omffd._messages import plain
 from omffd.mesh.naca import naca4
 
 __all__ = ["airfoil_cmesh", "airfoil_omesh", "geometric_distances", "wall_normals"]
@@ -70,7 +71,7 @@ def geometric_distances(n, total, first):
     if not (0.0 < first < total / (n - 1)):
         raise ValueError(
             f"first_spacing must lie in (0, {total / (n - 1):.6g}) for {n} nodes over "
-            f"{total:g} (a uniform spacing is the largest), got {first!r}"
+            f"{total:g} (a uniform spacing is the largest), got {plain(first)}"
         )
     m = n - 1
 
@@ -146,11 +147,11 @@ def airfoil_omesh(code="0012", ni=201, nj=61, *, radius=10.0, first_spacing=1e-3
     """
     for name, value in (("ni", ni), ("nj", nj)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} must be an integer, got {value!r}")
+            raise TypeError(f"{name} must be an integer, got {plain(value)}")
     if ni < 9 or ni % 2 == 0:
         raise ValueError(f"ni must be an odd integer >= 9 (the seam node is repeated), got {ni}")
     if not radius > 1.0:
-        raise ValueError(f"radius must exceed 1 chord, got {radius!r}")
+        raise ValueError(f"radius must exceed 1 chord, got {plain(radius)}")
     wall = naca4(code, (ni + 1) // 2)[::-1]  # clockwise: TE, lower surface, LE, upper, TE
     centre = np.array([0.5, 0.0])
     d = geometric_distances(nj, radius, first_spacing)
@@ -230,16 +231,16 @@ def airfoil_cmesh(code="0012", n_airfoil=161, n_wake=25, nj=61, *, radius=10.0,
     """
     for name, value in (("n_airfoil", n_airfoil), ("n_wake", n_wake), ("nj", nj)):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-            raise TypeError(f"{name} must be an integer, got {value!r}")
+            raise TypeError(f"{name} must be an integer, got {plain(value)}")
     if n_airfoil < 9 or n_airfoil % 2 == 0:
         raise ValueError(f"n_airfoil must be an odd integer >= 9 (the trailing edge is counted "
                          f"twice), got {n_airfoil}")
     if n_wake < 2:
         raise ValueError(f"n_wake must be at least 2, got {n_wake}")
     if not radius > 1.0:
-        raise ValueError(f"radius must exceed 1 chord, got {radius!r}")
+        raise ValueError(f"radius must exceed 1 chord, got {plain(radius)}")
     if not wake_length > 0.0:
-        raise ValueError(f"wake_length must be positive, got {wake_length!r}")
+        raise ValueError(f"wake_length must be positive, got {plain(wake_length)}")
     airfoil = naca4(code, (n_airfoil + 1) // 2)[::-1]  # clockwise from the trailing edge
     te = airfoil[0]
     d = geometric_distances(nj, radius, first_spacing)

@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["Airfoil", "naca4", "naca4_airfoil", "naca4_camber", "naca4_thickness"]
 
 _THICKNESS = (0.2969, -0.1260, -0.3516, 0.2843)
@@ -162,7 +164,7 @@ def naca4_camber(x, m, p):
     if m == 0.0:
         return np.zeros_like(x), np.zeros_like(x)
     if not 0.0 < p < 1.0:
-        raise ValueError(f"p must lie strictly between 0 and 1 when m > 0, got {p!r}")
+        raise ValueError(f"p must lie strictly between 0 and 1 when m > 0, got {plain(p)}")
     front = x < p
     scale = np.where(front, m / p**2, m / (1.0 - p) ** 2)
     yc = scale * np.where(front, 2.0 * p * x - x**2, 1.0 - 2.0 * p + 2.0 * p * x - x**2)
@@ -175,19 +177,19 @@ def _parse_code(code):
     """Return ``(code, m, p, t)`` from a NACA 4-digit designation."""
     if not isinstance(code, str):
         raise TypeError(
-            f"code must be a 4-digit string such as '0012', got {type(code).__name__} {code!r}"
+            f"code must be a 4-digit string such as '0012', got {type(code).__name__} {plain(code)}"
         )
     digits = code.strip()
     if digits[:4].upper() == "NACA":
         digits = digits[4:].strip(" -")
     if len(digits) != 4 or not digits.isdigit() or not digits.isascii():
-        raise ValueError(f"code must be a 4-digit string such as '0012', got {code!r}")
+        raise ValueError(f"code must be a 4-digit string such as '0012', got {plain(code)}")
     m, p, t = int(digits[0]) / 100.0, int(digits[1]) / 10.0, int(digits[2:]) / 100.0
     if t == 0.0:
-        raise ValueError(f"code {code!r} has zero thickness; the last two digits must be > 00")
+        raise ValueError(f"code {plain(code)} has zero thickness; the last two digits must be > 00")
     if m > 0.0 and p == 0.0:
         raise ValueError(
-            f"code {code!r} is cambered but has its maximum camber at x = 0; the second digit "
+            f"code {plain(code)} is cambered but has its maximum camber at x = 0; the second digit "
             "must be 1-9 when the first is not 0"
         )
     return digits, m, p, t
@@ -196,7 +198,7 @@ def _parse_code(code):
 def _stations(n, spacing):
     """Return ``n`` chordwise stations from 0 to 1 (exactly)."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"n must be an integer number of points per surface, got {n!r}")
+        raise TypeError(f"n must be an integer number of points per surface, got {plain(n)}")
     if n < 3:
         raise ValueError(f"n must be at least 3 points per surface, got {n}")
     if spacing == "cosine":
@@ -204,7 +206,7 @@ def _stations(n, spacing):
     elif spacing == "uniform":
         x = np.linspace(0.0, 1.0, n)
     else:
-        raise ValueError(f"spacing must be one of {_SPACINGS}, got {spacing!r}")
+        raise ValueError(f"spacing must be one of {_SPACINGS}, got {plain(spacing)}")
     x[0], x[-1] = 0.0, 1.0
     return x
 
@@ -242,7 +244,7 @@ def naca4_airfoil(code, n=101, *, chord=1.0, closed_te=True, spacing="cosine"):
     """
     digits, m, p, t = _parse_code(code)
     if not np.isfinite(chord) or chord <= 0.0:
-        raise ValueError(f"chord must be a positive length, got {chord!r}")
+        raise ValueError(f"chord must be a positive length, got {plain(chord)}")
     x = _stations(n, spacing)
     yt = naca4_thickness(x, t, closed_te=closed_te)
     yc, slope = naca4_camber(x, m, p)

@@ -23,6 +23,8 @@ True
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["enclosed_volume", "icosphere", "sphere_shell"]
 
 
@@ -69,11 +71,11 @@ def icosphere(subdivisions=3, radius=1.0, center=(0.0, 0.0, 0.0)):
         edge shared by exactly two triangles in opposite directions.
     """
     if isinstance(subdivisions, bool) or not isinstance(subdivisions, (int, np.integer)):
-        raise TypeError(f"subdivisions must be an integer, got {subdivisions!r}")
+        raise TypeError(f"subdivisions must be an integer, got {plain(subdivisions)}")
     if subdivisions < 0:
         raise ValueError(f"subdivisions must be >= 0, got {subdivisions}")
     if not (np.isfinite(radius) and radius > 0.0):
-        raise ValueError(f"radius must be positive, got {radius!r}")
+        raise ValueError(f"radius must be positive, got {plain(radius)}")
     center = np.asarray(center, dtype=float)
     if center.shape != (3,):
         raise ValueError(f"center must be a 3-vector, got shape {center.shape}")
@@ -148,9 +150,10 @@ def sphere_shell(subdivisions=2, radius=1.0, outer_radius=5.0, n_layers=8, *, gr
         The triangles of the inner sphere, oriented out of the body (into the shell).
     """
     if not (0.0 < radius < outer_radius):
-        raise ValueError(f"need 0 < radius < outer_radius, got {radius!r} and {outer_radius!r}")
+        raise ValueError(f"need 0 < radius < outer_radius, got {plain(radius)} and "
+                         f"{plain(outer_radius)}")
     if isinstance(n_layers, bool) or not isinstance(n_layers, (int, np.integer)) or n_layers < 1:
-        raise ValueError(f"n_layers must be a positive integer, got {n_layers!r}")
+        raise ValueError(f"n_layers must be a positive integer, got {plain(n_layers)}")
     unit, tris = icosphere(subdivisions)
     ns = len(unit)
     if growth is None:
@@ -164,7 +167,7 @@ def sphere_shell(subdivisions=2, radius=1.0, outer_radius=5.0, n_layers=8, *, gr
             d = geometric_distances(n_layers + 1, total, edge)
             growth = (d[2] - d[1]) / (d[1] - d[0])
     if not (np.isfinite(growth) and growth > 0.0):
-        raise ValueError(f"growth must be positive, got {growth!r}")
+        raise ValueError(f"growth must be positive, got {plain(growth)}")
     steps = growth ** np.arange(n_layers)
     fractions = np.concatenate([[0.0], np.cumsum(steps)]) / steps.sum()
     radii = radius + (outer_radius - radius) * fractions

@@ -80,6 +80,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from omffd._messages import plain
 from omffd.mesh.quality import _CORNERS
 from omffd.mesh.spring_result import SpringResult
 from omffd.mesh.spring_solvers import block_jacobi, block_jacobi_cg
@@ -148,11 +149,11 @@ class SpringAnalogy:
             raise ValueError(f"cell_type {cell_type!r} needs 2-D points, got "
                              f"{points.shape[1]}-D")
         if not (np.isfinite(torsion) and torsion >= 0.0):
-            raise ValueError(f"torsion must be a finite weight >= 0, got {torsion!r}")
+            raise ValueError(f"torsion must be a finite weight >= 0, got {plain(torsion)}")
         if not (np.isfinite(torsion_power) and torsion_power >= 0.0):
-            raise ValueError(f"torsion_power must be finite and >= 0, got {torsion_power!r}")
+            raise ValueError(f"torsion_power must be finite and >= 0, got {plain(torsion_power)}")
         if tension not in _TENSIONS:
-            raise ValueError(f"tension must be one of {_TENSIONS}, got {tension!r}")
+            raise ValueError(f"tension must be one of {_TENSIONS}, got {plain(tension)}")
         self.points = points.copy()
         self.cell_type = cell_type
         self.torsion = float(torsion)
@@ -356,9 +357,9 @@ class SpringAnalogy:
         if method not in _METHODS:
             raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
         if relaxation is not None and not 0.0 < relaxation < 2.0:
-            raise ValueError(f"relaxation must lie in (0, 2), got {relaxation!r}")
+            raise ValueError(f"relaxation must lie in (0, 2), got {plain(relaxation)}")
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
-            raise ValueError(f"steps must be a positive integer, got {steps!r}")
+            raise ValueError(f"steps must be a positive integer, got {plain(steps)}")
         free = np.setdiff1d(np.arange(n), fixed)
         fdofs = (free[:, None] * dim + np.arange(dim)).ravel()
         bdofs = (fixed[:, None] * dim + np.arange(dim)).ravel()

@@ -38,6 +38,8 @@ import numpy as np
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
+from omffd._messages import plain
+
 __all__ = [
     "SUPPORT_VALUE",
     "support_fraction",
@@ -138,10 +140,10 @@ def support_fraction(value=SUPPORT_VALUE):
         support radius ``R = 1 / alpha = d / t*``.
     """
     if isinstance(value, (bool, np.bool_, str, bytes)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"value must be a real number in (0, 1), got {value!r}")
+        raise TypeError(f"value must be a real number in (0, 1), got {plain(value)}")
     value = float(value)
     if not 0.0 < value < 1.0:
-        raise ValueError(f"value must be in (0, 1), got {value!r}")
+        raise ValueError(f"value must be in (0, 1), got {plain(value)}")
     return float(brentq(lambda t: float(wendland_c2(t)) - value, 0.0, 1.0, xtol=1e-15,
                         rtol=4 * np.finfo(float).eps))
 

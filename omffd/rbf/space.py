@@ -33,6 +33,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.spatial import cKDTree
 
+from omffd._messages import plain
 from omffd._properties import read_only
 from omffd.rbf.evaluation import kernel_rows
 from omffd.rbf.grams import rbf_gradient_grams
@@ -180,11 +181,11 @@ class RBFSpace(Space):
         if radius is None:
             return support_radii(self.control_points, value, support)
         if isinstance(radius, (bool, np.bool_, str, bytes)):
-            raise TypeError(f"radius must be a float or {self.n} floats, got {radius!r}")
+            raise TypeError(f"radius must be a float or {self.n} floats, got {plain(radius)}")
         try:
             r = np.array(radius, dtype=float)
         except (TypeError, ValueError):
-            raise TypeError(f"radius must be a float or {self.n} floats, got {radius!r}"
+            raise TypeError(f"radius must be a float or {self.n} floats, got {plain(radius)}"
                             ) from None
         if r.ndim == 0:
             r = np.full(self.n, float(r))
@@ -192,7 +193,7 @@ class RBFSpace(Space):
             raise ValueError(f"radius must be a float or have shape ({self.n},), got "
                              f"{np.shape(radius)}")
         if not np.all(np.isfinite(r)) or np.any(r <= 0):
-            raise ValueError(f"radius must be positive and finite, got min {np.min(r)!r}")
+            raise ValueError(f"radius must be positive and finite, got min {plain(np.min(r))}")
         return r
 
     def _solve_h(self):

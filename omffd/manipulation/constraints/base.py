@@ -6,6 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from omffd._linear import apply_real_linear
+from omffd._messages import plain
 from omffd._properties import read_only
 
 __all__ = ["GeometricConstraint"]
@@ -43,9 +44,10 @@ class GeometricConstraint:
         self._points = pts
         if target is not None and (isinstance(target, (bool, np.bool_))
                                    or not isinstance(target, numbers.Real)):
-            raise TypeError(f"{self.name}: target must be a real number or None, got {target!r}")
+            raise TypeError(f"{self.name}: target must be a real number or None, got "
+                            f"{plain(target)}")
         if target is not None and not np.isfinite(target):
-            raise ValueError(f"{self.name}: target must be finite, got {target!r}")
+            raise ValueError(f"{self.name}: target must be finite, got {plain(target)}")
         self._target = None if target is None else float(target)
 
     points = read_only("_points", "The points the function depends on, (M, dim) (read-only).")

@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._messages import plain
 from omffd.manipulation.constraints.base import GeometricConstraint
 
 __all__ = ["ThicknessConstraint"]
@@ -26,7 +27,7 @@ class ThicknessConstraint(GeometricConstraint):
         if np.linalg.norm(self.points[0] - self.points[1]) == 0:
             raise ValueError(f"{self.name}: point_a and point_b coincide")
         if self.target is not None and self.target <= 0:
-            raise ValueError(f"{self.name}: target must be positive, got {self.target!r}")
+            raise ValueError(f"{self.name}: target must be positive, got {plain(self.target)}")
 
     # sqrt(d . d), not np.linalg.norm, so that a complex step carries the derivative
     def _value(self, x):
