@@ -22,10 +22,31 @@ __all__, _getattr, __dir__ = lazy_namespace(__name__, {
 })
 
 
+_MOVED = ("omffd.om.RBFGroup was merged into FFDGroup: use "
+          "FFDGroup(space=omffd.RBFSpace(centres), ...) (the option 'centres' is now 'space')")
+
+
+class _RBFGroup:
+    """Removed: ``RBFGroup`` was merged into :class:`FFDGroup` (``space=RBFSpace(...)``).
+
+    ``from omffd.om import RBFGroup`` still works, so that old scripts reach the message:
+    building one raises ``TypeError`` saying what to use instead.
+    """
+
+    def __new__(cls, *args, **kwargs):
+        """Refuse, naming the replacement."""
+        raise TypeError(_MOVED)
+
+
+_RBFGroup.__name__ = _RBFGroup.__qualname__ = "RBFGroup"
+
+
 def __getattr__(name):
-    """Import the public names on first use; say where ``RBFGroup`` went."""
+    """Import the public names on first use; ``RBFGroup`` is the stub that says where it went.
+
+    A module ``__getattr__`` that raised for it would lose the message on the usual
+    ``from omffd.om import RBFGroup`` (Python turns it into "cannot import name").
+    """
     if name == "RBFGroup":
-        raise AttributeError("omffd.om.RBFGroup was merged into FFDGroup: use "
-                             "FFDGroup(space=omffd.RBFSpace(centres), ...) (the option "
-                             "'centres' is now 'space')")
+        return _RBFGroup
     return _getattr(name)

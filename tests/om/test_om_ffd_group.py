@@ -1,5 +1,7 @@
 """FFDGroup takes any space (lattice or RBF centres) and any manipulation."""
 
+import re
+
 import numpy as np
 import openmdao.api as om
 import pytest
@@ -44,8 +46,15 @@ def test_ffd_group_on_rbf_centres_totals_match_finite_differences():
 
 
 def test_rbf_group_is_gone_with_a_message_that_says_where():
-    with pytest.raises(AttributeError, match="merged into FFDGroup"):
-        omffd.om.RBFGroup  # noqa: B018
+    # the usual from-import used to say only "cannot import name 'RBFGroup'"
+    from omffd.om import RBFGroup
+
+    assert omffd.om.RBFGroup is RBFGroup and "RBFGroup" not in omffd.om.__all__
+    message = ("omffd.om.RBFGroup was merged into FFDGroup: use FFDGroup(space=omffd."
+               "RBFSpace(centres), ...) (the option 'centres' is now 'space')")
+    for args, kwargs in [((), {}), ((), {"centres": np.zeros((4, 2))}), ((1, 2), {})]:
+        with pytest.raises(TypeError, match=f"^{re.escape(message)}$"):
+            RBFGroup(*args, **kwargs)
 
 
 def test_the_deprecated_lattice_keyword_still_works():
