@@ -15,7 +15,7 @@ def hold_geometric(solver, geometric, free, expand, u):
     Each step solves the factorized KKT system bordered by the constraint gradients at the
     current iterate (a Schur complement of size k). The fixed point satisfies the exact
     optimality conditions; iterations stop when both the constraint residuals and the step
-    are at rounding level.
+    (relative to the solution) are at rounding level, ``1e-12``.
 
     Parameters
     ----------
@@ -36,26 +36,46 @@ def hold_geometric(solver, geometric, free, expand, u):
         The solution holding them.
     mu : (k,) ndarray
         Their (scaled) Lagrange multipliers.
+
+    Raises
+    ------
+    ValueError
+        If the iterations do not converge in 60 steps; the message gives the scaled
+        residual and the last relative step at the last iterate.
     """
     z0 = u.copy()
-    c = np.zeros(len(geometric))
     zeros = np.zeros((solver.n_constraints, len(geometric)))
     for _ in range(_NEWTON_MAX):
         dP = expand(u)
-        c = np.array([(g.value(dP) - g.target) / g.scale for g in geometric])
+        c = _residuals(geometric, dP)
         grad = np.array([g.gradient(dP)[free] / g.scale for g in geometric])
         y, _ = solver.solve(grad.T, zeros)
         mu = np.linalg.solve(grad @ y, grad @ z0 - (grad @ u - c))
         new = z0 - y @ mu
-        step = np.abs(new - u).max()
+        step = np.abs(new - u).max() / max(np.abs(new).max(), 1e-300)
         u = new
-        if np.all(np.abs(c) <= _NEWTON_TOL) and step <= _NEWTON_TOL * max(np.abs(u).max(),
-                                                                          1e-300):
+        if np.all(np.abs(c) <= _NEWTON_TOL) and step <= _NEWTON_TOL:
             return u, mu
+    raise ValueError(_not_converged(geometric, _residuals(geometric, expand(u)), step))
+
+
+def _residuals(geometric, dP):
+    """Scaled residuals ``(g(dP) - target) / scale`` of the constraints, shape (k,)."""
+    return np.array([(g.value(dP) - g.target) / g.scale for g in geometric])
+
+
+def _not_converged(geometric, residuals, step):
+    """Return the message for iterations stopped at the limit: what was not reached."""
     names = ", ".join(g.name for g in geometric)
-    raise ValueError(f"geometric constraints ({names}) not met after {_NEWTON_MAX} Newton "
-                     f"iterations (scaled residuals {np.abs(c).max():.1e}); the pilot "
-                     "displacements may be too large for them")
+    worst = float(np.abs(residuals).max())
+    state = (f"the constraints are not met (scaled residual {worst:.1e})"
+             if not worst <= _NEWTON_TOL else
+             f"the constraints are met (scaled residual {worst:.1e}) but the solution still "
+             "moves")
+    return (f"geometric constraints ({names}): the Newton iterations did not converge in "
+            f"{_NEWTON_MAX} steps: {state}, last relative step {step:.1e} (both must reach "
+            f"{_NEWTON_TOL:.0e}); the pilot displacements or the targets may be too large "
+            "for them")
 
 
 def bordered_system(hessian, geometric, mu, dP, free):

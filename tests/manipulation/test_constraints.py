@@ -174,7 +174,8 @@ def test_constraint_points_outside_the_lattice_are_an_error(airfoil_case):
 def test_too_large_a_constrained_deformation_is_reported(airfoil_case):
     foil, lat, pilots, _ = airfoil_case
     dm = omffd.DirectManipulation(lat, pilots, constraints=[AreaConstraint(foil, target=-1.0)])
-    with pytest.raises(ValueError, match="not met after 60 Newton iterations"):
+    with pytest.raises(ValueError, match=r"did not converge in 60 steps: the constraints are "
+                                         r"not met \(scaled residual"):
         dm.solve(np.zeros((3, 2)))
 
 
