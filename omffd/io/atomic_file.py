@@ -54,7 +54,8 @@ def check_writable(path):
     ValueError
         With a one-line message naming ``path`` if its directory does not exist, is not a
         directory or is not writable, or if ``path`` is an existing directory, other
-        non-regular file or read-only file.
+        non-regular file or read-only file; or if no file can be created in the directory
+        (tried: a special file system such as ``/proc`` passes the permission checks).
     """
     name = os.fspath(path)
     target = os.path.realpath(name)
@@ -71,7 +72,25 @@ def check_writable(path):
         raise ValueError(f"cannot write {name}: {directory} is not a directory")
     if not os.access(directory, os.W_OK | os.X_OK):
         raise ValueError(f"cannot write {name}: directory {directory} is not writable")
+    try:  # what AtomicFile will do: create a file next to the target
+        fd, probe = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.")
+    except OSError as err:
+        raise ValueError(f"cannot write {name}: no file can be created in {directory} "
+                         f"({err.strerror or type(err).__name__})") from None
+    os.close(fd)
+    os.unlink(probe)
     return target
+
+
+def _renamed(err, path, tmp):
+    """Return ``err`` (an OSError) as the same kind of error naming ``path``, never ``tmp``."""
+    reason = err.strerror or str(err)
+    if tmp is not None:
+        reason = reason.replace(tmp, path).replace(os.path.basename(tmp),
+                                                   os.path.basename(path))
+    if err.errno is None:
+        return type(err)(f"cannot write {path}: {reason}")
+    return type(err)(err.errno, reason, path)  # "[Errno 28] No space left on device: 'path'"
 
 
 class AtomicFile:
@@ -100,7 +119,10 @@ class AtomicFile:
     -----
     On leaving the block normally the temporary file is flushed to disk, given its mode, and
     renamed over the target with :func:`os.replace` (atomic on POSIX and Windows). On an
-    exception it is removed and the exception propagates; the target is untouched.
+    exception it is removed and the exception propagates; the target is untouched. An
+    ``OSError`` -- creating the temporary file, in the block, flushing or renaming it -- is
+    raised again as the same kind of error whose message names ``path`` (the temporary
+    file's name never reaches the user).
     """
 
     def __init__(self, path, suffix=""):
@@ -112,7 +134,11 @@ class AtomicFile:
     def __enter__(self):
         """Create the temporary file and return its path."""
         directory, base = os.path.split(self.target)
-        fd, self.tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.", suffix=self.suffix)
+        try:
+            fd, self.tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.",
+                                            suffix=self.suffix)
+        except OSError as err:
+            raise _renamed(err, self.path, None) from None
         os.close(fd)
         return self.tmp
 
@@ -122,9 +148,16 @@ class AtomicFile:
         try:
             if exc_type is None:
                 self._finish(tmp)
+        except OSError as err:
+            raise _renamed(err, self.path, tmp) from None
         finally:
-            if os.path.lexists(tmp):
-                os.unlink(tmp)
+            try:
+                if os.path.lexists(tmp):
+                    os.unlink(tmp)
+            except OSError:  # pragma: no cover - a directory that turned read-only
+                _log.warning("could not remove the temporary file of %s", self.path)
+        if isinstance(exc, OSError):
+            raise _renamed(exc, self.path, tmp) from None
         return False
 
     def hide(self, text):

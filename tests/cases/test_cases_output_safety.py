@@ -123,6 +123,22 @@ def test_output_path_checked_before_any_work(folder, capsys, no_work, output, me
     assert err.count("\n") == 1 and "Traceback" not in err
 
 
+def test_output_where_no_file_can_be_created_is_refused_before_any_work(folder, capsys,
+                                                                       no_work, monkeypatch):
+    # an output in /proc passed the permission checks and failed after the computation
+    import tempfile
+
+    def mkstemp(*args, **kwargs):
+        raise FileNotFoundError(2, "No such file or directory")
+
+    write_case("out.xyz")
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+    assert run("case.toml") == 1
+    err = capsys.readouterr().err
+    assert err == ("omffd deform: error: cannot write out.xyz: no file can be "
+                   f"created in {folder} (No such file or directory)\n")
+
+
 @pytest.fixture
 def quad_vtu(folder):
     meshio = pytest.importorskip("meshio")

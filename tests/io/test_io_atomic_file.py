@@ -131,3 +131,67 @@ def test_hide_replaces_the_temporary_name(tmp_path):
     with target as tmp:
         text = target.hide(f"cannot open {tmp} ({os.path.basename(tmp)})")
     assert text == f"cannot open {tmp_path / 'a.vtu'} (a.vtu)"
+
+
+# ---------------------------------------------------------------- OS errors name the user's path
+def _failing(error):
+    def fail(*args, **kwargs):
+        raise error
+
+    return fail
+
+
+def test_a_directory_where_no_file_can_be_created_is_refused_up_front(tmp_path, monkeypatch):
+    # /proc passes every permission check and refuses the file only when it is created
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "mkstemp", _failing(OSError(2, "No such file or directory")))
+    name = tmp_path / "out.xyz"
+    with pytest.raises(ValueError, match=f"^cannot write {name}: no file can be created in "
+                                         rf"{tmp_path} \(No such file or directory\)$"):
+        check_writable(name)
+    assert os.listdir(tmp_path) == []
+
+
+def test_check_writable_leaves_no_probe_behind(tmp_path):
+    (tmp_path / "old.xyz").write_text("mine")
+    check_writable(tmp_path / "new.xyz")
+    check_writable(tmp_path / "old.xyz")
+    assert os.listdir(tmp_path) == ["old.xyz"]
+
+
+@pytest.mark.parametrize("where", ["mkstemp", "block", "fsync", "replace"])
+def test_os_errors_name_the_target_never_the_temporary_file(tmp_path, monkeypatch, where):
+    import tempfile
+
+    path = tmp_path / "keep.txt"
+    path.write_text("mine")
+    target = AtomicFile(path, suffix=".txt")  # checks (and probes) before any patch
+    names = []
+    real_mkstemp = tempfile.mkstemp
+
+    def mkstemp(*args, **kwargs):
+        fd, tmp = real_mkstemp(*args, **kwargs)
+        names.append(os.path.basename(tmp))
+        return fd, tmp
+
+    monkeypatch.setattr(tempfile, "mkstemp", mkstemp)
+    if where == "mkstemp":
+        monkeypatch.setattr(tempfile, "mkstemp", _failing(PermissionError(13, "Permission "
+                                                                              "denied")))
+    if where in ("fsync", "replace"):
+        monkeypatch.setattr(os, where, lambda *a: (_ for _ in ()).throw(
+            OSError(28, "No space left on device", a[0] if where == "replace" else None)))
+    with pytest.raises(OSError) as info:
+        with target as tmp:
+            with open(tmp, "w") as f:
+                f.write("partial")
+            if where == "block":  # e.g. a writer's own full disk, naming the file it writes
+                raise OSError(28, "No space left on device", tmp)
+    message = str(info.value)
+    assert message in (f"[Errno 13] Permission denied: '{path}'",
+                       f"[Errno 28] No space left on device: '{path}'"), message
+    assert not any(n in message for n in names) and ".keep.txt." not in message
+    assert info.value.errno in (13, 28) and info.value.filename == str(path)
+    assert path.read_text() == "mine"
+    assert os.listdir(tmp_path) == ["keep.txt"]
