@@ -1,11 +1,10 @@
 """Free-form deformation lattices: box and curvilinear control nets (Eqs. (1)-(5), (24)-(25))."""
 
-import numbers
 
 import numpy as np
 
-from omffd._messages import plain
 from omffd._properties import read_only
+from omffd.lattice import control_net
 from omffd.lattice.affine import check_orientation, detect_affine
 from omffd.lattice.bases import as_damping, box_control_points, lattice_bases
 from omffd.lattice.cells import cell_columns, cell_groups, cell_offsets
@@ -60,19 +59,7 @@ class Lattice(Space):
     """
 
     def __init__(self, control_points, degree=None, basis="bspline", knots=None, damping=None):
-        try:
-            cp = np.array(control_points, dtype=float)
-        except (TypeError, ValueError):
-            raise TypeError("control_points must be a numeric array of shape (n1, n2, 2) or "
-                            f"(n1, n2, n3, 3), got {type(control_points).__name__}") from None
-        if cp.ndim not in (3, 4) or cp.shape[-1] != cp.ndim - 1:
-            raise ValueError(
-                "control_points must have shape (n1, n2, 2) or (n1, n2, n3, 3), "
-                f"got {np.shape(control_points)}"
-            )
-        if not np.all(np.isfinite(cp)):
-            bad = tuple(int(i) for i in np.argwhere(~np.isfinite(cp))[0][:-1])
-            raise ValueError(f"control_points must be finite; control point {bad} is not")
+        cp = control_net.check_control_points(control_points)
         self._dim = cp.shape[-1]
         self._shape = tuple(int(s) for s in cp.shape[:-1])
         self._n = int(np.prod(self._shape))
@@ -148,15 +135,7 @@ class Lattice(Space):
         -------
         Lattice
         """
-        from omffd.io.plot3d import read_plot3d
-
-        grid = read_plot3d(path)
-        blocks = grid.blocks
-        if isinstance(block, (bool, np.bool_)) or not isinstance(block, numbers.Integral):
-            raise TypeError(f"block must be an int, got {plain(block)}")
-        if not 0 <= block < len(blocks):
-            raise ValueError(f"block must be in 0..{len(blocks) - 1} for {path}, got {block}")
-        return cls(blocks[block], **kwargs)
+        return cls(control_net.read_control_net(path, block), **kwargs)
 
     def to_plot3d(self, path, binary=False):
         """Write the control net as a single-block Plot3D grid (atomically).
@@ -168,9 +147,7 @@ class Lattice(Space):
         binary : bool
             Unformatted (binary) instead of ASCII.
         """
-        from omffd.io.plot3d import write_plot3d
-
-        write_plot3d(path, [self.control_points], binary=binary)
+        control_net.write_control_net(path, self.control_points, binary)
 
     # ------------------------------------------------------------------ evaluation
     @property
@@ -410,10 +387,7 @@ class Lattice(Space):
         return float(np.linalg.norm(hi - lo))
 
     def _check_params(self, params):
-        params = np.atleast_2d(np.asarray(params, dtype=float))
-        if params.ndim != 2 or params.shape[1] != self.dim:
-            raise ValueError(f"params must have shape (N, {self.dim}), got {params.shape}")
-        return params
+        return control_net.check_params(params, self.dim)
 
     def __repr__(self):
         """Return a short description."""

@@ -14,7 +14,7 @@ import importlib
 from omffd._lazy import lazy_namespace
 
 _MODULES = ("airfoil_mesh", "naca", "quality", "sphere", "spring", "spring_result",
-            "spring_solvers", "volumes", "wing")
+            "spring_solvers", "spring_stiffness", "volumes", "wing")
 
 __all__, _getattr, __dir__ = lazy_namespace(__name__, {
     "Airfoil": "omffd.mesh.naca",

@@ -77,13 +77,14 @@ Examples
 import logging
 
 import numpy as np
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from omffd._messages import plain
+from omffd._properties import FixedOptions, read_only
 from omffd.mesh.quality import _CORNERS
 from omffd.mesh.spring_result import SpringResult
 from omffd.mesh.spring_solvers import block_jacobi, block_jacobi_cg
+from omffd.mesh.spring_stiffness import assemble_spring_stiffness
 from omffd.mesh.volumes import _check_cells, structured_cells
 
 __all__ = ["SpringAnalogy"]
@@ -110,7 +111,7 @@ def _angle_corners(cell_type):
     return np.concatenate([corners[:, [0, 1, 2]], corners[:, [0, 2, 3]], corners[:, [0, 3, 1]]])
 
 
-class SpringAnalogy:
+class SpringAnalogy(FixedOptions):
     """Tension/torsion spring network of a mesh, solved for static equilibrium.
 
     Parameters
@@ -140,6 +141,10 @@ class SpringAnalogy:
         ``a`` and ``b``.
     reference_length : float
         ``L_ref``, the mean edge length of the undeformed mesh.
+
+    All of them, and ``cell_type``, ``torsion``, ``torsion_power`` and ``tension``, are
+    read-only (build a new network to change one); the arrays are read-only too. The
+    stiffness is assembled by :func:`omffd.mesh.spring_stiffness.assemble_spring_stiffness`.
     """
 
     def __init__(self, points, cells, cell_type, *, torsion=0.01, torsion_power=2.0,
@@ -154,21 +159,35 @@ class SpringAnalogy:
             raise ValueError(f"torsion_power must be finite and >= 0, got {plain(torsion_power)}")
         if tension not in _TENSIONS:
             raise ValueError(f"tension must be one of {_TENSIONS}, got {plain(tension)}")
-        self.points = points.copy()
-        self.cell_type = cell_type
-        self.torsion = float(torsion)
-        self.torsion_power = float(torsion_power)
-        self.tension = tension
+        self._points = points.copy()
+        self._cell_type = cell_type
+        self._torsion = float(torsion)
+        self._torsion_power = float(torsion_power)
+        self._tension = tension
         pairs = np.sort(cells[:, _EDGES[cell_type]].reshape(-1, 2), axis=1)
-        self.edges = np.unique(pairs, axis=0)
-        self.corners = cells[:, _angle_corners(cell_type)].reshape(-1, 3)
-        lengths = np.linalg.norm(points[self.edges[:, 1]] - points[self.edges[:, 0]], axis=1)
+        self._edges = np.unique(pairs, axis=0)
+        self._corners = cells[:, _angle_corners(cell_type)].reshape(-1, 3)
+        for array in (self._points, self._edges, self._corners):
+            array.setflags(write=False)
+        lengths = np.linalg.norm(points[self._edges[:, 1]] - points[self._edges[:, 0]], axis=1)
         if np.any(lengths == 0.0):
-            e = self.edges[np.argmin(lengths)]
+            e = self._edges[np.argmin(lengths)]
             raise ValueError(f"edge between nodes {e[0]} and {e[1]} has zero length")
-        self.reference_length = float(lengths.mean())
+        self._reference_length = float(lengths.mean())
         self._grid_shape = None
         self._grid_node = None
+
+    points = read_only("_points", "(N, dim) ndarray: The undeformed coordinates (read-only).")
+    cell_type = read_only("_cell_type", "str: The cell type.")
+    torsion = read_only("_torsion", "float: Weight of the torsion springs.")
+    torsion_power = read_only("_torsion_power", "float: Exponent of ``1 / sin(theta)^p``.")
+    tension = read_only("_tension", 'str: ``"isotropic"`` or ``"axial"``.')
+    edges = read_only("_edges", "(n_edges, 2) ndarray: The distinct edges (read-only).")
+    corners = read_only("_corners", "(n_corners, 3) ndarray: The torsion springs "
+                                    "``(vertex, a, b)`` (read-only).")
+    reference_length = read_only("_reference_length",
+                                 "float: ``L_ref``, the mean edge length of the undeformed "
+                                 "mesh.")
 
     @classmethod
     def from_grid(cls, grid, *, merge_tol=1e-12, **options):
@@ -236,68 +255,10 @@ class SpringAnalogy:
         ValueError
             If an edge has zero length or a corner angle is 0 or 180 degrees (a flattened cell).
         """
-        x = self.points if points is None else np.asarray(points, dtype=float)
-        n, dim = x.shape
-        a, b = self.edges[:, 0], self.edges[:, 1]
-        d = x[b] - x[a]
-        length = np.linalg.norm(d, axis=1)
-        if np.any(length == 0.0):
-            raise ValueError("an edge has collapsed to zero length")
-        k = 1.0 / length
-        eye = np.eye(dim)
-        if self.tension == "isotropic":
-            block = k[:, None, None] * eye
-        else:
-            t = d / length[:, None]
-            block = k[:, None, None] * t[:, :, None] * t[:, None, :]
-        # edge element matrix [[B, -B], [-B, B]] on the dofs of (a, b)
-        nodes = np.stack([a, b], axis=1)
-        sign = np.array([[1.0, -1.0], [-1.0, 1.0]])
-        vals = sign[None, :, :, None, None] * block[:, None, None]  # (e, 2, 2, dim, dim)
-        rows, cols = self._dof_pattern(nodes, dim)
-        data = [vals.transpose(0, 1, 3, 2, 4).ravel()]
-        rows_all, cols_all = [rows], [cols]
-        if self.torsion > 0.0:
-            g, c = self._torsion_gradients(x)
-            tvals = c[:, None, None] * g[:, :, None] * g[:, None, :]  # (c, 3 dim, 3 dim)
-            trows, tcols = self._dof_pattern(self.corners, dim)
-            data.append(tvals.ravel())
-            rows_all.append(trows)
-            cols_all.append(tcols)
-        mat = sp.coo_matrix(
-            (np.concatenate(data), (np.concatenate(rows_all), np.concatenate(cols_all))),
-            shape=(dim * n, dim * n),
-        )
-        return mat.tocsr()
-
-    @staticmethod
-    def _dof_pattern(nodes, dim):
-        """Row and column dof numbers of the dense element blocks over ``nodes`` (m, q)."""
-        dofs = (nodes[:, :, None] * dim + np.arange(dim)).reshape(len(nodes), -1)  # (m, q dim)
-        rows = np.repeat(dofs[:, :, None], dofs.shape[1], axis=2)
-        cols = np.repeat(dofs[:, None, :], dofs.shape[1], axis=1)
-        return rows.ravel(), cols.ravel()
-
-    def _torsion_gradients(self, x):
-        """Angle gradients ``g`` (n_corners, 3 dim) and torsional stiffnesses ``C``."""
-        v, p, q = self.corners[:, 0], self.corners[:, 1], self.corners[:, 2]
-        ea, eb = x[p] - x[v], x[q] - x[v]
-        la, lb = np.linalg.norm(ea, axis=1), np.linalg.norm(eb, axis=1)
-        ua, ub = ea / la[:, None], eb / lb[:, None]
-        cos = np.einsum("ij,ij->i", ua, ub)
-        sin = np.sqrt(np.clip(1.0 - cos**2, 0.0, None))
-        if np.any(sin <= 1e-12):
-            m = int(np.argmin(sin))
-            raise ValueError(
-                f"the angle at node {v[m]} between the edges to nodes {p[m]} and {q[m]} is 0 "
-                "or 180 degrees; the torsion spring there is infinitely stiff"
-            )
-        # d theta / d x_p = -(u_b - cos u_a) / (|e_a| sin), likewise for q; vertex: minus both
-        gp = -(ub - cos[:, None] * ua) / (la * sin)[:, None]
-        gq = -(ua - cos[:, None] * ub) / (lb * sin)[:, None]
-        g = np.concatenate([-(gp + gq), gp, gq], axis=1)
-        c = self.torsion * self.reference_length / sin**self.torsion_power
-        return g, c
+        x = self._points if points is None else np.asarray(points, dtype=float)
+        return assemble_spring_stiffness(x, self._edges, self._corners, self._tension,
+                                         self._torsion * self._reference_length,
+                                         self._torsion_power)
 
     # ----------------------------------------------------------------------------------------
     # solution
@@ -342,7 +303,7 @@ class SpringAnalogy:
         ValueError
             For out-of-range or repeated node numbers, wrong shapes, or bad options.
         """
-        n, dim = self.points.shape
+        n, dim = self._points.shape
         fixed = np.asarray(fixed)
         if fixed.ndim != 1 or not np.issubdtype(fixed.dtype, np.integer):
             raise ValueError(f"fixed must be a 1-D array of node numbers, got {fixed!r:.60}")
@@ -372,7 +333,7 @@ class SpringAnalogy:
             guess = initial[free].ravel() / steps
         iterations, worst, converged = 0, 0.0, True
         for step in range(1, steps + 1):
-            k = self.stiffness(self.points + u if step > 1 else None)
+            k = self.stiffness(self._points + u if step > 1 else None)
             kff = k[fdofs][:, fdofs]
             kfb = k[fdofs][:, bdofs]
             du_b = disp / steps

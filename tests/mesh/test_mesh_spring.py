@@ -5,6 +5,7 @@ from omffd.mesh.airfoil_mesh import airfoil_omesh
 from omffd.mesh.quality import quality_ratios, structured_quality
 from omffd.mesh.sphere import sphere_shell
 from omffd.mesh.spring import SpringAnalogy
+from omffd.mesh.spring_stiffness import torsion_gradients
 
 
 @pytest.fixture(scope="module")
@@ -191,7 +192,8 @@ def test_torsion_gradients_match_finite_differences(cell_type):
         pts, cells = pts + 0.1 * rng.standard_normal(pts.shape), [list(range(8))]
     pts = np.asarray(pts, float)
     spring = SpringAnalogy(pts, cells, cell_type)
-    g, _ = spring._torsion_gradients(pts)
+    g, _ = torsion_gradients(pts, spring.corners, spring.torsion * spring.reference_length,
+                             spring.torsion_power)
     v, a, b = spring.corners.T
 
     def angles(x):
@@ -216,3 +218,17 @@ def test_torsion_gradients_match_finite_differences(cell_type):
         u = np.zeros((len(pts), dim))
         u[:, d] = 1.0
         np.testing.assert_allclose(k @ u.ravel(), 0.0, atol=1e-12)
+
+
+def test_the_network_is_read_only():
+    x, y = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 3), indexing="ij")
+    spring = SpringAnalogy.from_grid(np.stack([x, y], axis=-1))
+    k = spring.stiffness()
+    for name in ("points", "edges", "corners", "torsion", "torsion_power", "tension",
+                 "reference_length", "cell_type"):
+        with pytest.raises(AttributeError, match=name):
+            setattr(spring, name, None)
+    for array in (spring.points, spring.edges, spring.corners):
+        with pytest.raises(ValueError, match="read-only"):
+            array[...] = 0
+    assert (spring.stiffness() != k).nnz == 0
