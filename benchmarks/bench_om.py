@@ -20,8 +20,9 @@ import os
 import resource
 import time
 
-# threaded BLAS is several times slower for these skinny products on a shared 2-core VM
-# (see DESIGN.md); set OPENBLAS_NUM_THREADS yourself to override
+# threaded BLAS is several times slower for these skinny products on a shared 2-core VM (an
+# earlier session measured a 9-dimensional SMT kriging fit 15x slower with threads on this
+# kind of machine); set OPENBLAS_NUM_THREADS yourself to override
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402

@@ -6,8 +6,9 @@ as PyGeM's FFD) and a cubic B-spline lattice. Timed: the embedding, the update
 embedding in the process is reported apart: this VM is slow on fresh memory).
 
 PyGeM (mathLab's FFD) is not on PyPI -- the ``pygem`` package there is an unrelated glacier
-model -- so its figures are those measured on this machine in an earlier session
-(``DESIGN.md``): an FFD call on 1e6 points takes 7.4 s, on 2.6e6 points 21.5 s. A PyGeM call
+model -- so its figures are those measured in an earlier session on this kind of 2-core
+machine (PyGeM 2.0 FFD, 10x10x10 Bernstein): an FFD call on 1e6 points takes 7.4 s, on 2.6e6
+points 21.5 s and 1.18 GB. A PyGeM call
 parametrizes and deforms in one go, so ``speedup_update`` (7.4 s over omffd's update) is the
 figure for a design loop, where omffd embeds once; ``speedup_embed_plus_update`` counts
 omffd's embedding too. Goal: >= 20x on the update for the Bernstein lattice.

@@ -157,8 +157,8 @@ class DeformCase:
         The report of the last :meth:`run`.
     """
 
-    def __init__(self, path, source, data, values, space_kind, dim, space_points):
-        self.path, self.source, self._data, self.values = path, source, data, values
+    def __init__(self, path, source, values, space_kind, dim, space_points):
+        self.path, self.source, self.values = path, source, values
         self.space_kind, self.dim, self.space_points = space_kind, dim, space_points
         self.input = self.file("mesh", "input")
         self.report = {}
@@ -196,7 +196,7 @@ class DeformCase:
         kind = check_space(data, values, source)
         dim, space_points = _resolve_space(kind, values, source, path.parent)
         values = SCHEMA.check(data, source, dim=dim)
-        case = cls(path, source, data, values, kind, dim, space_points)
+        case = cls(path, source, values, kind, dim, space_points)
         shape = case._shape()
         n = int(np.prod(shape)) if shape is not None else len(space_points)
         check_rules(data, values, source, dim, shape=shape, n=n)

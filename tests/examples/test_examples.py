@@ -20,9 +20,12 @@ EXAMPLES = {
     "fig14_ctype_lattice.py": [],
     "fig15_16_area_enrichment.py": [],
     "fig17_rae2822.py": [],
-    "mdo_oas_wing.py": ["--quick"],
     "table1_table2_mesh_quality.py": ["--quick"],
 }
+
+#: Examples run by the tests of their subpackage instead (once is enough: each takes seconds),
+#: with the extras they need skipped when missing.
+TESTED_ELSEWHERE = {"mdo_oas_wing.py": ROOT / "tests" / "mphys" / "test_mphys_example.py"}
 
 
 @pytest.mark.parametrize("script", sorted(EXAMPLES))
@@ -43,7 +46,10 @@ def test_the_examples_import_the_omffd_under_test():
 
 
 def test_every_example_is_tested():
-    assert sorted(p.name for p in (ROOT / "examples").glob("*.py")) == sorted(EXAMPLES)
+    assert sorted(p.name for p in (ROOT / "examples").glob("*.py")) == sorted(
+        [*EXAMPLES, *TESTED_ELSEWHERE])
+    for script, test in TESTED_ELSEWHERE.items():
+        assert script in test.read_text(), (script, test)
 
 
 def test_demo_airfoil_command_prints_every_method():
