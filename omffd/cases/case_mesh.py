@@ -19,7 +19,17 @@ _CELL_TYPES = {2: ("triangle", "quad"), 3: ("tetra", "hexahedron")}
 
 
 def is_plot3d(path):
-    """Whether ``path`` has a Plot3D extension."""
+    """Whether ``path`` has a Plot3D extension.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file name.
+
+    Returns
+    -------
+    bool
+    """
     return os.path.splitext(os.fspath(path))[1].lower() in PLOT3D_SUFFIXES
 
 
@@ -74,6 +84,15 @@ class CaseMesh:
 
         A 2-D space takes the first two coordinates of 3-D points, which must then lie in the
         plane z = 0.
+
+        Parameters
+        ----------
+        dim : {2, 3}
+            Dimension of the deformation space.
+
+        Returns
+        -------
+        (N, dim) ndarray
 
         Raises
         ------

@@ -85,13 +85,35 @@ class CaseSchema:
 
     # ------------------------------------------------------------------ names
     def heading(self, table, index=None):
-        """Return how a table is written in messages: ``[mesh]``, ``[pilots][2]``."""
+        """Return how a table is written in messages: ``[mesh]``, ``[pilots][2]``.
+
+        Parameters
+        ----------
+        table : str
+            The table's name.
+        index : int, optional
+            The entry of an array of tables (``[[pilots]]``).
+
+        Returns
+        -------
+        str
+        """
         if index is None:
             return f"[[{table}]]" if table in self.arrays else f"[{table}]"
         return f"[{table}][{index}]"
 
     def keys(self, table):
-        """Return the key names of ``table`` in display order."""
+        """Return the key names of ``table`` in display order.
+
+        Parameters
+        ----------
+        table : str
+            The table's name.
+
+        Returns
+        -------
+        list of str
+        """
         return list(self.tables[table])
 
     # ------------------------------------------------------------------ checking

@@ -33,7 +33,17 @@ _MAX_RENDER = 60
 
 
 def render(value):
-    """Return ``value`` as it would be written in TOML (shortened when long; numpy plain)."""
+    """Return ``value`` as it would be written in TOML (shortened when long; numpy plain).
+
+    Parameters
+    ----------
+    value : object
+        A TOML value (bool, str, number, list, table, date) or a numpy number or array.
+
+    Returns
+    -------
+    str
+    """
     value = as_python(value)
     if isinstance(value, bool):
         text = "true" if value else "false"
@@ -77,13 +87,33 @@ class CaseType:
         self._convert, self._dim_describe = convert, dim_describe
 
     def describe(self, dim=None):
-        """Return what the key accepts, e.g. ``"2 numbers"`` (any dimension when ``None``)."""
+        """Return what the key accepts, e.g. ``"2 numbers"``.
+
+        Parameters
+        ----------
+        dim : {2, 3}, optional
+            Dimension of the deformation space; ``None`` describes any dimension.
+
+        Returns
+        -------
+        str
+        """
         if self._dim_describe is not None:
             return self._dim_describe(dim)
         return f"{self.noun} {self.qualifier}".strip()
 
     def describe_plural(self, count):
-        """Return ``"<count> <plural> <qualifier>"``, e.g. ``"2 integers >= 2"``."""
+        """Return ``"<count> <plural> <qualifier>"``, e.g. ``"2 integers >= 2"``.
+
+        Parameters
+        ----------
+        count : int or str
+            How many (``2``, or ``"2 or 3"``).
+
+        Returns
+        -------
+        str
+        """
         return f"{count} {self.plural} {self.qualifier}".strip()
 
     def check(self, value, dim=None):
@@ -95,6 +125,11 @@ class CaseType:
             The TOML value.
         dim : {2, 3}, optional
             Dimension of the deformation space, if known.
+
+        Returns
+        -------
+        object
+            The normalized value (a float for a number, a tuple for a list, ...).
 
         Raises
         ------
@@ -129,7 +164,19 @@ def _in_range(x, lo, hi, lo_open, hi_open):
 
 
 def number(lo=None, hi=None, lo_open=False, hi_open=False):
-    """Return the type of a finite number (integer or float, read as a float) in a range."""
+    """Return the type of a finite number (integer or float, read as a float) in a range.
+
+    Parameters
+    ----------
+    lo, hi : float, optional
+        Bounds of the range (none by default).
+    lo_open, hi_open : bool
+        Whether the bound itself is excluded.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if not _is_number(value):
             raise ValueError("")
@@ -143,7 +190,17 @@ def number(lo=None, hi=None, lo_open=False, hi_open=False):
 
 
 def integer(lo=None, hi=None):
-    """Return the type of an integer (not a float, not a boolean), optionally in a range."""
+    """Return the type of an integer (not a float, not a boolean), optionally in a range.
+
+    Parameters
+    ----------
+    lo, hi : int, optional
+        Inclusive bounds (none by default).
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if not isinstance(value, int) or isinstance(value, bool):
             raise ValueError("")
@@ -155,7 +212,12 @@ def integer(lo=None, hi=None):
 
 
 def boolean():
-    """Return the type of ``true`` or ``false``."""
+    """Return the type of ``true`` or ``false``.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if not isinstance(value, bool):
             raise ValueError("")
@@ -165,7 +227,17 @@ def boolean():
 
 
 def choice(*values):
-    """Return the type of one of the given strings."""
+    """Return the type of one of the given strings.
+
+    Parameters
+    ----------
+    *values : str
+        The accepted strings.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if value not in values or not isinstance(value, str):
             raise ValueError("")
@@ -176,7 +248,12 @@ def choice(*values):
 
 
 def filename():
-    """Return the type of a file name: a non-empty string."""
+    """Return the type of a file name: a non-empty string.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if not isinstance(value, str) or not value.strip():
             raise ValueError("")
@@ -198,7 +275,20 @@ def _check_length(value, length, dim):
 
 
 def vector(item, length="dim"):
-    """Return the type of a list of ``length`` ``item`` values (``"dim"``: as the space)."""
+    """Return the type of a list of ``length`` ``item`` values.
+
+    Parameters
+    ----------
+    item : CaseType
+        The type of each entry.
+    length : int or "dim"
+        Number of entries; ``"dim"``: as many as the space has dimensions.
+
+    Returns
+    -------
+    CaseType
+        Its values are tuples.
+    """
     def convert(value, dim):
         if not isinstance(value, list) or not _check_length(value, length, dim):
             raise ValueError("")
@@ -217,7 +307,17 @@ def vector(item, length="dim"):
 
 
 def one_of(*types):
-    """Return a type that accepts what the first fitting of ``types`` accepts."""
+    """Return a type that accepts what the first fitting of ``types`` accepts.
+
+    Parameters
+    ----------
+    *types : CaseType
+        The alternatives, tried in order.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         for t in types:
             try:
@@ -231,7 +331,20 @@ def one_of(*types):
 
 
 def points(min_count=1, length="dim"):
-    """Return the type of a list of at least ``min_count`` points of ``length`` numbers."""
+    """Return the type of a list of at least ``min_count`` points of ``length`` numbers.
+
+    Parameters
+    ----------
+    min_count : int
+        Fewest points.
+    length : int or "dim"
+        Coordinates per point; ``"dim"``: as many as the space has dimensions.
+
+    Returns
+    -------
+    CaseType
+        Its values are tuples of tuples of floats.
+    """
     point = vector(number(), length)
 
     def convert(value, dim):
@@ -255,7 +368,17 @@ def points(min_count=1, length="dim"):
 
 
 def index_list(lo=0):
-    """Return the type of a list of distinct integers >= ``lo`` (e.g. point indices)."""
+    """Return the type of a list of distinct integers >= ``lo`` (e.g. point indices).
+
+    Parameters
+    ----------
+    lo : int
+        The smallest index allowed.
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if not isinstance(value, list) or any(
                 not isinstance(v, int) or isinstance(v, bool) or v < lo for v in value):
@@ -273,7 +396,12 @@ def _face_names(dim):
 
 
 def faces():
-    """Return the type of ``"all"`` or a list of distinct lattice faces (``"i-"``, ...)."""
+    """Return the type of ``"all"`` or a list of distinct lattice faces (``"i-"``, ...).
+
+    Returns
+    -------
+    CaseType
+    """
     def convert(value, dim):
         if value == "all":
             return "all"
@@ -296,7 +424,13 @@ def _axis_names(dim):
 
 
 def symmetry_planes():
-    """Return the type of ``[axis, value]`` planes; axis ``"x"``, ``"y"``, ``"z"`` or 0, 1, 2."""
+    """Return the type of ``[axis, value]`` planes; axis ``"x"``, ``"y"``, ``"z"`` or 0, 1, 2.
+
+    Returns
+    -------
+    CaseType
+        Its values are tuples of ``(axis name, value)`` pairs.
+    """
     def plane(value, dim):
         names = _axis_names(dim)
         if not (isinstance(value, list) and len(value) == 2 and _is_number(value[1])

@@ -237,7 +237,19 @@ class DeformCase:
 
     # ------------------------------------------------------------------ output
     def output_path(self, in_place=False):
-        """Where the deformed mesh goes (the input when ``in_place``)."""
+        """Return where the deformed mesh goes (the input when ``in_place``).
+
+        Parameters
+        ----------
+        in_place : bool
+            Whether the input is overwritten (``--in-place``).
+
+        Returns
+        -------
+        pathlib.Path
+            ``[mesh] output`` relative to the case file's folder, by default
+            ``<input stem>_deformed<input suffix>`` next to the input.
+        """
         if in_place:
             return self.input
         out = self.values["mesh"]["output"]

@@ -8,12 +8,14 @@
   point sets owned by the innermost lattice, pilots and globals composed;
 - :class:`ThicknessGrid`, :class:`EdgeRadius`, :class:`EnclosedVolume`,
   :class:`SurfaceArea` -- constraint functions with analytic gradients (pyGeo's
-  ``DVConstraints``), on a closed triangulated surface.
+  ``DVConstraints``), on a closed triangulated surface; :class:`ConstraintFunction` is
+  their interface.
 """
 
 from omffd._lazy import lazy_namespace
 
 _LAZY = {
+    "ConstraintFunction": "omffd.geometry.constraint_function",
     "CustomVariable": "omffd.geometry.custom_variable",
     "EdgeRadius": "omffd.geometry.edge_radius",
     "closed_wing": "omffd.geometry.naca_wing",

@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 from omffd.geometry.thickness_grid import _polyline
 
@@ -33,7 +34,7 @@ def circle_radius(a, b, c, grad=False):
     return r, np.stack([-(db + dc), db, dc], axis=1)
 
 
-class EdgeRadius:
+class EdgeRadius(ConstraintFunction):
     """Radius proxies of a leading (or trailing) edge at ``n_span`` stations.
 
     At each station of the ``edge`` polyline the line towards the ``opposite`` polyline

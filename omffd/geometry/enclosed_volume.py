@@ -3,12 +3,13 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import check_triangulation
 
 __all__ = ["EnclosedVolume"]
 
 
-class EnclosedVolume:
+class EnclosedVolume(ConstraintFunction):
     """Volume ``V = 1/6 sum_t x_a . (x_b x x_c)`` enclosed by a closed triangulation.
 
     The triangle vertices are the constraint's points, moved with the geometry; outward

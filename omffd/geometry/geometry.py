@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.custom_variable import CustomVariable
 from omffd.geometry.global_variable import GlobalVariable
 from omffd.geometry.lattice_block import LatticeBlock
@@ -187,8 +188,9 @@ class Geometry:
         Parameters
         ----------
         name : str
-        constraint : object
-            With ``points`` (K, 3), ``size``, ``value(x)`` and ``gradient(x)``.
+            Name of the constraint (an output of the OpenMDAO components).
+        constraint : ConstraintFunction
+            With ``points`` (M, 3), ``size``, ``value(x)`` and ``gradient(x)``.
         scaled : bool
             Divide by the value on the undeformed geometry (1.0 is "unchanged").
         """
@@ -196,9 +198,10 @@ class Geometry:
             raise TypeError(f"constraint name must be a non-empty str, got {name!r}")
         if name in self.constraints or name in self.point_sets:
             raise ValueError(f"a constraint or point set named {name!r} already exists")
-        for attr in ("points", "size", "value", "gradient"):
-            if not hasattr(constraint, attr):
-                raise TypeError(f"constraint {name!r} has no {attr!r}")
+        if not isinstance(constraint, ConstraintFunction):
+            raise TypeError(f"constraint {name!r} must be a ConstraintFunction (ThicknessGrid, "
+                            "EdgeRadius, EnclosedVolume, SurfaceArea or a subclass), got "
+                            f"{type(constraint).__name__}")
         ps = PointSet(constraint.points, list(self.blocks.values()), self.outside, name)
         base = np.asarray(constraint.value(constraint.points), dtype=float)
         if scaled and np.any(base == 0):

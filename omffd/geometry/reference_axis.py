@@ -3,6 +3,7 @@
 import numpy as np
 
 from omffd.basis import BSplineBasis
+from omffd.lattice.lattice import Lattice
 
 __all__ = ["ReferenceAxis"]
 
@@ -114,8 +115,10 @@ class ReferenceAxis:
         -------
         ReferenceAxis
         """
-        if getattr(lattice, "dim", None) != 3:
-            raise ValueError("lattice must be a 3-D omffd.Lattice")
+        if not isinstance(lattice, Lattice):
+            raise TypeError(f"lattice must be an omffd.Lattice, got {type(lattice).__name__}")
+        if lattice.dim != 3:
+            raise ValueError(f"lattice must be a 3-D omffd.Lattice, got a {lattice.dim}-D one")
         if isinstance(direction, (bool, np.bool_)) or direction not in _DIRECTIONS:
             raise ValueError(f"direction must be one of 'i', 'j', 'k', 0, 1, 2, got "
                              f"{direction!r}")

@@ -3,13 +3,14 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import check_triangulation
 from omffd.geometry.reference_axis import axis_index
 
 __all__ = ["SurfaceArea"]
 
 
-class SurfaceArea:
+class SurfaceArea(ConstraintFunction):
     """Wetted area ``sum_t |n_t| / 2`` or projected area of a triangulation.
 
     With ``axis`` the area is projected on the plane normal to that axis, counting the

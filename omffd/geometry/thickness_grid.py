@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 
 __all__ = ["ThicknessGrid", "stations"]
@@ -31,7 +32,7 @@ def stations(le, te, n_span, n_chord):
     return (1 - f) * a[:, None, :] + f * b[:, None, :]
 
 
-class ThicknessGrid:
+class ThicknessGrid(ConstraintFunction):
     """Thicknesses at ``n_span x n_chord`` stations, measured along a direction.
 
     The stations are spread uniformly between the leading-edge and trailing-edge polylines
