@@ -48,7 +48,17 @@ class CustomVariable:
         self.value = self.check(value)
 
     def check(self, value):
-        """Return ``value`` as a finite (size,) float array, or raise naming it."""
+        """Return ``value`` as a finite (size,) float array, or raise naming it.
+
+        Parameters
+        ----------
+        value : array_like
+            Control values, ``size`` of them.
+
+        Returns
+        -------
+        (size,) ndarray
+        """
         v = np.array(value, dtype=float).reshape(-1)
         if v.shape != (self.size,) or not np.all(np.isfinite(v)):
             raise ValueError(f"custom variable {self.name!r} needs {self.size} finite values, "
@@ -56,7 +66,20 @@ class CustomVariable:
         return v
 
     def displacement(self, value, coords):
-        """Call ``func`` and check its result, shape (M, 3)."""
+        """Call ``func`` and check its result.
+
+        Parameters
+        ----------
+        value : (size,) ndarray
+            The variable's values.
+        coords : (M, 3) ndarray
+            The section points it moves.
+
+        Returns
+        -------
+        (M, 3) ndarray
+            The displacement ``func(value, coords)``.
+        """
         out = np.asarray(self.func(value, coords), dtype=float)
         if out.shape != coords.shape:
             raise ValueError(f"custom variable {self.name!r}: func returned shape {out.shape}, "
@@ -64,7 +87,20 @@ class CustomVariable:
         return out
 
     def jacobian(self, value, coords):
-        """Call ``jacobian`` and check its result, shape (M, 3, size)."""
+        """Call ``jacobian`` and check its result.
+
+        Parameters
+        ----------
+        value : (size,) ndarray
+            The variable's values.
+        coords : (M, 3) ndarray
+            The section points it moves.
+
+        Returns
+        -------
+        (M, 3, size) ndarray
+            ``d func / d value``.
+        """
         out = np.asarray(self.jacobian_func(value, coords), dtype=float)
         if out.shape != coords.shape + (self.size,):
             raise ValueError(f"custom variable {self.name!r}: jacobian returned shape "

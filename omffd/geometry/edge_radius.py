@@ -15,6 +15,13 @@ def circle_radius(a, b, c, grad=False):
 
     ``R = |u| |v| |u - v| / (2 |u x v|)`` with ``u = b - a``, ``v = c - a``.
 
+    Parameters
+    ----------
+    a, b, c : (K, 3) ndarray
+        The three points of each circle.
+    grad : bool
+        Also return the gradient.
+
     Returns
     -------
     r : (K,) ndarray
@@ -96,12 +103,34 @@ class EdgeRadius(ConstraintFunction):
         self.points.setflags(write=False)
 
     def value(self, x):
-        """Radii (K,) for point coordinates ``x`` (3 K, 3)."""
+        """Return the radii at the point coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (3 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K,) ndarray
+            One radius per station.
+        """
         x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
         return circle_radius(x[0], x[1], x[2])
 
     def gradient(self, x):
-        """Sparse (K, 9 K) derivative of :meth:`value` with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (3 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K, 9 K) scipy.sparse.csr_matrix
+            Sparse.
+        """
         x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
         _, dr = circle_radius(x[0], x[1], x[2], grad=True)
         k = np.arange(self.size)

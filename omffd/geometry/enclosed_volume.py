@@ -80,12 +80,34 @@ class EnclosedVolume(ConstraintFunction):
         return x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
 
     def value(self, x):
-        """Enclosed volume, shape (1,), for vertex coordinates ``x`` (M, 3)."""
+        """Return the enclosed volume at the vertex coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1,) ndarray
+            Positive for outward triangles.
+        """
         a, b, c = self._corners(x)
         return np.array([np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0])
 
     def gradient(self, x):
-        """Sparse (1, 3 M) derivative with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1, 3 M) scipy.sparse.csr_matrix
+            Sparse.
+        """
         a, b, c = self._corners(x)
         t = self.triangles
         cols = (3 * t[:, :, None] + np.arange(3)).ravel()

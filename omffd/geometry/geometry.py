@@ -81,6 +81,8 @@ class Geometry:
             What the global variables move (see :class:`LatticeBlock`).
         manipulation : DirectManipulation, optional
             A prebuilt manipulation instead of ``pilots``.
+        **options
+            Options of the :class:`~omffd.DirectManipulation` built for ``pilots``.
 
         Returns
         -------
@@ -111,7 +113,22 @@ class Geometry:
         return block
 
     def block(self, name):
-        """Return the :class:`LatticeBlock` named ``name``."""
+        """Return the :class:`LatticeBlock` named ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A lattice's name.
+
+        Returns
+        -------
+        LatticeBlock
+
+        Raises
+        ------
+        ValueError
+            If there is no such lattice (the message lists the known ones).
+        """
         if name not in self.blocks:
             raise ValueError(f"no lattice named {name!r}; known: {list(self.blocks)}")
         return self.blocks[name]
@@ -123,13 +140,29 @@ class Geometry:
             raise ValueError(f"a variable named {name!r} already exists")
 
     def add_reference_axis(self, lattice, axis):
-        """Attach lattice ``lattice``'s sections to a :class:`ReferenceAxis`."""
+        """Attach lattice ``lattice``'s sections to a :class:`ReferenceAxis`.
+
+        Parameters
+        ----------
+        lattice : str
+            The lattice's name.
+        axis : ReferenceAxis
+            The axis the global variables act along.
+        """
         if not isinstance(axis, ReferenceAxis):
             raise TypeError(f"axis must be a ReferenceAxis, got {type(axis).__name__}")
         self.block(lattice).set_reference_axis(axis)
 
     def add_global_variable(self, lattice, variable):
-        """Add a :class:`GlobalVariable` or :class:`CustomVariable` to a lattice."""
+        """Add a :class:`GlobalVariable` or :class:`CustomVariable` to a lattice.
+
+        Parameters
+        ----------
+        lattice : str
+            The lattice's name (it needs a reference axis first).
+        variable : GlobalVariable or CustomVariable
+            The variable; its name must be new.
+        """
         if not isinstance(variable, (GlobalVariable, CustomVariable)):
             raise TypeError(f"variable must be a GlobalVariable or CustomVariable, got "
                             f"{type(variable).__name__}")
@@ -140,7 +173,22 @@ class Geometry:
         self._dps = None
 
     def add_pilot_variable(self, name, lattice, mask=None):
-        """Expose pilot displacement components of a lattice as variable ``name``; its size."""
+        """Expose pilot displacement components of a lattice as variable ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name (new).
+        lattice : str
+            The lattice's name (added with pilots).
+        mask : (q, 3) array_like of bool, optional
+            Which pilot components the variable holds (default: every one).
+
+        Returns
+        -------
+        int
+            The variable's size, the number of components in ``mask``.
+        """
         self._new_variable(name)
         size = self.block(lattice).add_pilot_variable(name, mask)
         self._owner[name] = lattice
@@ -160,6 +208,11 @@ class Geometry:
         axis : {"x", "y", "z", 0, 1, 2}
         indices : sequence of int, optional
             Control points (C order over the lattice shape; default all).
+
+        Returns
+        -------
+        int
+            The variable's size, the number of control points.
         """
         from omffd.geometry.reference_axis import axis_index
 
@@ -172,7 +225,15 @@ class Geometry:
         return size
 
     def add_points(self, name, points):
-        """Add (or replace) a point set; its points are assigned to lattices now."""
+        """Add (or replace) a point set; its points are assigned to lattices now.
+
+        Parameters
+        ----------
+        name : str
+            The point set's name.
+        points : (N, 3) array_like
+            Undeformed coordinates; each point moves with the innermost lattice around it.
+        """
         if not isinstance(name, str) or not name:
             raise TypeError(f"point set name must be a non-empty str, got {name!r}")
         if not self.blocks:
@@ -217,7 +278,13 @@ class Geometry:
         return {n: self._values[n].size for n in self._owner}
 
     def values(self):
-        """Return copies of the current values of the variables."""
+        """Return copies of the current values of the variables.
+
+        Returns
+        -------
+        dict
+            Name -> (size,) ndarray.
+        """
         return {n: v.copy() for n, v in self._values.items()}
 
     def update(self, values=None):
@@ -262,7 +329,17 @@ class Geometry:
 
     # ------------------------------------------------------------------ results
     def coordinates(self, name):
-        """Deformed coordinates (N, 3) of point set ``name``."""
+        """Return the deformed coordinates of point set ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A point set's name.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         self._ready()
         return self._points(name).coordinates(self._dps)
 
@@ -286,18 +363,54 @@ class Geometry:
         return grads
 
     def jvp(self, name, dvalues):
-        """Forward derivative: coordinate change (N, 3) of point set ``name`` for ``dvalues``."""
+        """Forward derivative: the coordinate change of point set ``name`` for ``dvalues``.
+
+        Parameters
+        ----------
+        name : str
+            A point set's name.
+        dvalues : dict
+            Variable name -> (size,) change (variables not given do not change).
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         self._ready()
         return self._points(name).displacement(self._lattice_jvp(dvalues))
 
     def vjp(self, name, cotangent):
-        """Reverse derivative: ``(dx/dv)^T cotangent`` by variable, for ``cotangent`` (N, 3)."""
+        """Reverse derivative: ``(dx/dv)^T cotangent`` by variable.
+
+        Parameters
+        ----------
+        name : str
+            A point set's name.
+        cotangent : (N, 3) array_like
+            A row vector on the coordinates, e.g. ``dF/dx``.
+
+        Returns
+        -------
+        dict
+            Variable name -> (size,) ndarray, for every variable.
+        """
         self._ready()
         grads = self._lattice_vjp(self._points(name).transpose(cotangent))
         return {k: grads.get(k, np.zeros(n)) for k, n in self.variables.items()}
 
     def point_jacobian(self, name):
-        """Dense ``dx/dv`` of a (small) point set by variable: name -> (N*3, size)."""
+        """Return the dense ``dx/dv`` of a (small) point set or constraint's points.
+
+        Parameters
+        ----------
+        name : str
+            A point set's or a constraint's name.
+
+        Returns
+        -------
+        dict
+            Variable name -> (N*3, size) ndarray.
+        """
         self._ready()
         ps = self._points(name) if name in self.point_sets else self.constraints[name][1]
         out = {k: np.zeros((ps.n_points * 3, n)) for k, n in self.variables.items()}
@@ -310,12 +423,28 @@ class Geometry:
         return out
 
     def deformation_gradient(self, name):
-        """``dx / dx_0`` (N, 3, 3) of point set ``name`` (for upstream point sets)."""
+        """Return ``dx / dx_0`` of point set ``name`` (for a geometry downstream of another).
+
+        Parameters
+        ----------
+        name : str
+            A point set's name.
+
+        Returns
+        -------
+        (N, 3, 3) ndarray
+        """
         self._ready()
         return self._points(name).deformation_gradient(self._dps)
 
     def constraint_values(self):
-        """Name -> value of every constraint (scaled if asked), each a (size,) ndarray."""
+        """Return the value of every constraint (scaled if asked).
+
+        Returns
+        -------
+        dict
+            Constraint name -> (size,) ndarray.
+        """
         self._ready()
         out = {}
         for name, (con, ps, scale) in self.constraints.items():
@@ -323,7 +452,18 @@ class Geometry:
         return out
 
     def constraint_jacobian(self, name):
-        """Exact Jacobian of constraint ``name`` by variable: name -> (size, n_var) ndarray."""
+        """Return the exact Jacobian of constraint ``name`` by variable.
+
+        Parameters
+        ----------
+        name : str
+            A constraint's name.
+
+        Returns
+        -------
+        dict
+            Variable name -> (size, n_var) ndarray.
+        """
         self._ready()
         con, ps, scale = self.constraints[name]
         grad = con.gradient(ps.coordinates(self._dps))

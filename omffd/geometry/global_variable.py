@@ -66,7 +66,17 @@ class GlobalVariable:
                        else BSplineBasis(self.size, min(int(degree), self.size - 1)))
 
     def check(self, value):
-        """Return ``value`` as a finite (n_control,) float array, or raise naming it."""
+        """Return ``value`` as a finite (n_control,) float array, or raise naming it.
+
+        Parameters
+        ----------
+        value : float or array_like
+            One value for every control value, or ``n_control`` of them.
+
+        Returns
+        -------
+        (n_control,) ndarray
+        """
         v = np.array(np.broadcast_to(np.asarray(value, dtype=float), (self.size,))
                      if np.ndim(value) == 0 else value, dtype=float)
         if v.shape != (self.size,):
@@ -77,7 +87,18 @@ class GlobalVariable:
         return v
 
     def shape_functions(self, s):
-        """Return the (N, n_control) matrix ``N_k(s)`` at axis parameters ``s``."""
+        """Return the matrix ``N_k(s)`` of the B-spline of the control values at ``s``.
+
+        Parameters
+        ----------
+        s : (N,) array_like
+            Parameters along the reference axis (clipped to [0, 1]).
+
+        Returns
+        -------
+        (N, n_control) ndarray
+            Ones for a single control value.
+        """
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
         if self._basis is None:
             return np.ones((s.size, 1))

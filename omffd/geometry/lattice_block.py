@@ -83,7 +83,13 @@ class LatticeBlock:
 
     # ------------------------------------------------------------------ variables
     def set_reference_axis(self, axis):
-        """Attach the lattice control points (or, in ``"pilots"`` mode, the pilots) to ``axis``."""
+        """Attach the lattice control points (or, in ``"pilots"`` mode, the pilots) to ``axis``.
+
+        Parameters
+        ----------
+        axis : ReferenceAxis
+            The axis the global variables act along.
+        """
         if self.transform is not None and self.transform.variables:
             raise ValueError(f"lattice {self.name!r} already has global variables on its axis")
         pts = (self.manipulation.pilots if self.global_mode == "pilots"
@@ -91,7 +97,13 @@ class LatticeBlock:
         self.transform = SectionTransform(axis, pts)
 
     def add_global_variable(self, variable):
-        """Add a global variable (needs a reference axis)."""
+        """Add a global variable (needs a reference axis).
+
+        Parameters
+        ----------
+        variable : GlobalVariable or CustomVariable
+            The variable.
+        """
         if self.transform is None:
             raise ValueError(f"lattice {self.name!r} has no reference axis: add one first")
         self.transform.add(variable)
@@ -103,8 +115,14 @@ class LatticeBlock:
         Parameters
         ----------
         name : str
+            The variable's name.
         mask : (q, 3) array_like of bool, optional
             Components in the variable, point-major (default all).
+
+        Returns
+        -------
+        int
+            The number of components selected.
         """
         dm = self.manipulation
         if dm is None:
@@ -135,10 +153,16 @@ class LatticeBlock:
         Parameters
         ----------
         name : str
+            The variable's name.
         axis : {0, 1, 2}
             Coordinate direction.
         indices : sequence of int, optional
             Control point indices (C order over the lattice shape; default all).
+
+        Returns
+        -------
+        int
+            The number of control points.
         """
         idx = np.arange(self.n) if indices is None else np.asarray(indices)
         if idx.ndim != 1 or idx.size == 0 or not np.issubdtype(idx.dtype, np.integer):
@@ -169,7 +193,20 @@ class LatticeBlock:
 
     # ------------------------------------------------------------------ evaluation
     def local(self, values):
-        """Return the own ``dP`` (n, 3) and its Jacobian by variable, name -> (n*3, size)."""
+        """Return the lattice's own control point displacement and its Jacobian.
+
+        Parameters
+        ----------
+        values : dict
+            Variable name -> values; the block's variables not given keep their values.
+
+        Returns
+        -------
+        dP : (n, 3) ndarray
+            Globals, pilots and control variables together (not the parents' motion).
+        jac : dict
+            Variable name -> (n*3, size) ndarray, ``d dP.ravel() / d value``.
+        """
         q3 = 0 if self.manipulation is None else self.manipulation.q * 3
         dx = np.zeros(q3)
         jac = {}

@@ -95,14 +95,34 @@ class PointSet:
         return self.points.shape[0]
 
     def displacement(self, dps):
-        """Return the point displacements (N, 3) for lattice displacements ``dps[b]`` (n_b, 3)."""
+        """Return the point displacements for lattice displacements ``dps``.
+
+        Parameters
+        ----------
+        dps : sequence of (n_b, 3) ndarray
+            Control point displacement of each lattice ``b`` of the geometry.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         out = np.zeros(self.points.shape)
         for b, idx, emb in self.parts:
             out[idx] += emb.displacement(dps[b])
         return out
 
     def coordinates(self, dps):
-        """Return the deformed coordinates (N, 3)."""
+        """Return the deformed coordinates.
+
+        Parameters
+        ----------
+        dps : sequence of (n_b, 3) ndarray
+            Control point displacement of each lattice ``b``.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         out = self.points.copy()  # the points outside every lattice stay
         for (b, idx, emb), alone in zip(self.parts, self._alone):
             if alone:  # points that move with this lattice only: one pass
@@ -112,7 +132,18 @@ class PointSet:
         return out
 
     def transpose(self, cot):
-        """``b^T`` applied per lattice: cotangents (N, 3) -> {b: (n_b, 3)}."""
+        """Apply ``b^T`` per lattice: the reverse product of :meth:`displacement`.
+
+        Parameters
+        ----------
+        cot : (N, 3) array_like
+            Cotangents of the point coordinates.
+
+        Returns
+        -------
+        dict
+            Lattice index ``b`` -> (n_b, 3) ndarray.
+        """
         cot = np.asarray(cot, dtype=float).reshape(self.points.shape)
         return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self.parts}
 
@@ -124,6 +155,15 @@ class PointSet:
         Without damping this is ``(dx'/dU) (dx/dU)^-1``, the Jacobians of the deformed and
         the original lattice maps (sum-factorized); with damping the blending gradients are
         summed directly.
+
+        Parameters
+        ----------
+        dps : sequence of (n_b, 3) ndarray
+            Control point displacement of each lattice ``b``.
+
+        Returns
+        -------
+        (N, 3, 3) ndarray
         """
         out = np.broadcast_to(np.eye(3), (self.n_points, 3, 3)).copy()
         for b, idx, emb in self.parts:

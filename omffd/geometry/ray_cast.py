@@ -8,7 +8,27 @@ _CHUNK = 2**21  # (station, triangle) pairs per block
 
 
 def check_triangulation(vertices, triangles, name="surface"):
-    """Validate a triangulation; return float (M, 3) vertices and int (T, 3) triangles."""
+    """Validate a triangulation.
+
+    Parameters
+    ----------
+    vertices : (M, 3) array_like
+        Vertex coordinates.
+    triangles : (T, 3) array_like of int
+        Vertex indices of each triangle.
+    name : str
+        What the triangulation is, for the messages.
+
+    Returns
+    -------
+    vertices : (M, 3) float ndarray
+    triangles : (T, 3) intp ndarray
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, non-finite vertices or indices out of range.
+    """
     v = np.array(vertices, dtype=float)
     t = np.array(triangles)
     if v.ndim != 2 or v.shape[1] != 3 or not np.all(np.isfinite(v)):

@@ -138,7 +138,19 @@ class ReferenceAxis:
         return cls(pts, degree=degree, span_axis=span_axis, chord_axis=chord_axis)
 
     def evaluate(self, s, deriv=False):
-        """Points of the curve (or its tangents ``dC/ds``) at parameters ``s``, shape (N, 3)."""
+        """Return points of the curve (or its tangents ``dC/ds``) at parameters ``s``.
+
+        Parameters
+        ----------
+        s : (N,) array_like
+            Curve parameters (clipped to [0, 1]).
+        deriv : bool
+            The tangents instead of the points.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
         return self.basis.dense(s, deriv=deriv) @ self._control
 
@@ -151,6 +163,12 @@ class ReferenceAxis:
         Parameters
         ----------
         points : (N, 3) array_like
+            The points to project.
+
+        Returns
+        -------
+        (N,) ndarray
+            Parameters in [0, 1].
         """
         x = np.asarray(points, dtype=float)
         if x.ndim != 2 or x.shape[1] != 3:

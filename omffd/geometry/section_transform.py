@@ -60,7 +60,13 @@ class SectionTransform:
         self._funcs = {}
 
     def add(self, variable):
-        """Add a :class:`GlobalVariable` or :class:`CustomVariable` (one of each kind)."""
+        """Add a :class:`GlobalVariable` or :class:`CustomVariable` (one of each kind).
+
+        Parameters
+        ----------
+        variable : GlobalVariable or CustomVariable
+            The variable; a second built-in variable of the same kind is refused.
+        """
         if not isinstance(variable, (GlobalVariable, CustomVariable)):
             raise TypeError(f"variable must be a GlobalVariable or CustomVariable, got "
                             f"{type(variable).__name__}")
@@ -102,6 +108,10 @@ class SectionTransform:
         ----------
         values : dict
             name -> control values; missing names take the variable's current value.
+
+        Returns
+        -------
+        (M, 3) ndarray
         """
         field, vals = self._fields(values)
         out, _ = self._evaluate(field, vals, jac=False)
@@ -143,7 +153,18 @@ class SectionTransform:
         return out, jacs
 
     def jacobian(self, values):
-        """Exact derivatives of :meth:`apply` by variable: name -> (M*3, size) ndarray."""
+        """Return the exact derivatives of :meth:`apply` by variable.
+
+        Parameters
+        ----------
+        values : dict
+            name -> control values, as for :meth:`apply`.
+
+        Returns
+        -------
+        dict
+            Variable name -> (M*3, size) ndarray.
+        """
         field, vals = self._fields(values)
         return self._evaluate(field, vals, jac=True)[1]
 

@@ -46,14 +46,36 @@ class SurfaceArea(ConstraintFunction):
         return e1, e2, np.cross(e1, e2)
 
     def value(self, x):
-        """Area, shape (1,), for vertex coordinates ``x`` (M, 3)."""
+        """Return the (wetted or projected) area at the vertex coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1,) ndarray
+            The area.
+        """
         _, _, n = self._normals(x)
         if self.axis is None:
             return np.array([np.linalg.norm(n, axis=1).sum() / 2.0])
         return np.array([np.maximum(n[:, self.axis], 0.0).sum() / 2.0])
 
     def gradient(self, x):
-        """Sparse (1, 3 M) derivative with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1, 3 M) scipy.sparse.csr_matrix
+            Sparse.
+        """
         e1, e2, n = self._normals(x)
         if self.axis is None:
             m = n / np.linalg.norm(n, axis=1)[:, None]

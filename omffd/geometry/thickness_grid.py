@@ -19,7 +19,19 @@ def _polyline(points, n):
 
 
 def stations(le, te, n_span, n_chord):
-    """Grid points between leading- and trailing-edge polylines, shape (n_span, n_chord, 3)."""
+    """Return grid points between leading- and trailing-edge polylines.
+
+    Parameters
+    ----------
+    le, te : (L, 3) array_like
+        The leading- and trailing-edge polylines (``L >= 2`` points each).
+    n_span, n_chord : int
+        Stations along the span (evenly along the polylines) and chordwise between them.
+
+    Returns
+    -------
+    (n_span, n_chord, 3) ndarray
+    """
     le, te = np.asarray(le, dtype=float), np.asarray(te, dtype=float)
     if le.ndim != 2 or le.shape[1] != 3 or le.shape[0] < 2 or te.shape != le.shape:
         raise ValueError(f"le and te must both have shape (L, 3) with L >= 2, got "
@@ -93,12 +105,34 @@ class ThicknessGrid(ConstraintFunction):
         self.points.setflags(write=False)
 
     def value(self, x):
-        """Thicknesses (K,) for point coordinates ``x`` (2 K, 3)."""
+        """Return the thicknesses at the point coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (2 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K,) ndarray
+            Distance between each upper and lower point.
+        """
         x = np.asarray(x).reshape(2, self.size, 3)
         return np.linalg.norm(x[0] - x[1], axis=1)
 
     def gradient(self, x):
-        """Sparse (K, 2 K * 3) derivative of :meth:`value` with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (2 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K, 6 K) scipy.sparse.csr_matrix
+            Sparse.
+        """
         x = np.asarray(x, dtype=float).reshape(2, self.size, 3)
         diff = x[0] - x[1]
         e = diff / np.linalg.norm(diff, axis=1)[:, None]

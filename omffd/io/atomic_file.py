@@ -165,6 +165,16 @@ class AtomicFile:
 
         Writers use it on error messages of third-party libraries, so that users never see
         the name of a temporary file.
+
+        Parameters
+        ----------
+        text : str
+            A message that may hold the temporary file's path or name.
+
+        Returns
+        -------
+        str
+            ``text`` unchanged outside the ``with`` block.
         """
         if self.tmp is None:
             return text

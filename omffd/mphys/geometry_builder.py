@@ -37,11 +37,27 @@ class GeometryBuilder:
         self.comm = None
 
     def initialize(self, comm):
-        """Keep the communicator (the geometry is serial)."""
+        """Keep the communicator (the geometry is serial).
+
+        Parameters
+        ----------
+        comm : MPI communicator
+            The one MPhys gives the builders.
+        """
         self.comm = comm
 
     def get_mesh_coordinate_subsystem(self, scenario_name=None):
-        """Return a new :class:`MPhysGeometry` for a scenario."""
+        """Return a new :class:`MPhysGeometry` for a scenario.
+
+        Parameters
+        ----------
+        scenario_name : str, optional
+            The scenario's name (every scenario gets the same configuration).
+
+        Returns
+        -------
+        MPhysGeometry
+        """
         def setup(comp):
             for d in self.disciplines:
                 comp.nom_add_discipline_coords(d)
@@ -50,5 +66,11 @@ class GeometryBuilder:
         return MPhysGeometry(configure=setup, naming="mphys", tagged=True)
 
     def get_ndof(self):
-        """Return 3: coordinates are 3-D."""
+        """Return the number of coordinates per node.
+
+        Returns
+        -------
+        int
+            3: coordinates are 3-D.
+        """
         return 3

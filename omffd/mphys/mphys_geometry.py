@@ -115,7 +115,23 @@ class MPhysGeometry(GeometryComp):
     # ------------------------------------------------------------------ lattices
     def nom_add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",
                         **options):
-        """Add a lattice (see :meth:`omffd.geometry.Geometry.add_lattice`)."""
+        """Add a lattice (see :meth:`omffd.geometry.Geometry.add_lattice`).
+
+        Parameters
+        ----------
+        name : str
+            The lattice's name.
+        lattice : Lattice
+            A 3-D lattice.
+        parent : str, optional
+            The lattice it is nested in.
+        pilots : (q, 3) array_like, optional
+            Pilot points of a direct manipulation built with ``options``.
+        global_mode : {"lattice", "pilots"}
+            What the global variables move.
+        **options
+            Options of the :class:`~omffd.DirectManipulation` (``freeze``, ...).
+        """
         self.geometry.add_lattice(name, lattice, parent=parent, pilots=pilots,
                                   global_mode=global_mode, **options)
 
@@ -142,18 +158,63 @@ class MPhysGeometry(GeometryComp):
 
     # ------------------------------------------------------------------ design variables
     def nom_add_global_dv(self, name, lattice, kind, n_control=1, value=None, degree=1):
-        """Add a global variable (twist, chord, sweep, dihedral, stretch) as input ``name``."""
+        """Add a global variable (twist, chord, sweep, dihedral, stretch) as input ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The variable (and input) name.
+        lattice : str
+            The lattice it acts on (with a reference axis).
+        kind : {"twist", "chord", "sweep", "dihedral", "stretch"}
+            What it does (see :class:`omffd.geometry.GlobalVariable`).
+        n_control : int
+            Number of control values along the axis.
+        value : float or (n_control,) array_like, optional
+            Initial values (default the baseline: 1 for chord, 0 otherwise).
+        degree : int
+            B-spline degree along the axis.
+        """
         self.geometry.add_global_variable(
             lattice, GlobalVariable(name, kind, n_control, value, degree))
         self._declare()
 
     def nom_add_custom_dv(self, name, lattice, func, jacobian, value):
-        """Add a user-defined global variable (see :class:`omffd.geometry.CustomVariable`)."""
+        """Add a user-defined global variable (see :class:`omffd.geometry.CustomVariable`).
+
+        Parameters
+        ----------
+        name : str
+            The variable (and input) name.
+        lattice : str
+            The lattice it acts on (with a reference axis).
+        func : callable
+            ``func(values, coords) -> (M, 3)`` displacement of the section points.
+        jacobian : callable
+            ``jacobian(values, coords) -> (M, 3, size)``.
+        value : array_like
+            Initial values (their number is the variable's size).
+        """
         self.geometry.add_global_variable(lattice, CustomVariable(name, func, jacobian, value))
         self._declare()
 
     def nom_add_pilot_dv(self, name, lattice, mask=None):
-        """Add pilot displacement components of ``lattice`` as input ``name``; its size."""
+        """Add pilot displacement components of ``lattice`` as input ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The variable (and input) name.
+        lattice : str
+            A lattice added with pilots.
+        mask : (q, 3) array_like of bool, optional
+            Which pilot components (default every one).
+
+        Returns
+        -------
+        int
+            The input's size.
+        """
         size = self.geometry.add_pilot_variable(name, lattice, mask)
         self._declare()
         return size
@@ -161,8 +222,23 @@ class MPhysGeometry(GeometryComp):
     def nom_add_local_dv(self, name, lattice, axis="z", point_select=None):
         """Add control point displacements along ``axis`` as input ``name``; its size.
 
-        pyGeo's ``nom_addLocalDV``: ``point_select`` lists control point indices (C order
-        over the lattice shape; default all). Added on top of the globals and pilots.
+        pyGeo's ``nom_addLocalDV``; added on top of the globals and pilots.
+
+        Parameters
+        ----------
+        name : str
+            The variable (and input) name.
+        lattice : str
+            The lattice.
+        axis : {"x", "y", "z", 0, 1, 2}
+            Direction of the displacements.
+        point_select : sequence of int, optional
+            Control point indices (C order over the lattice shape; default all).
+
+        Returns
+        -------
+        int
+            The input's size.
         """
         size = self.geometry.add_control_variable(name, lattice, axis, point_select)
         self._declare()
@@ -170,7 +246,17 @@ class MPhysGeometry(GeometryComp):
 
     # ------------------------------------------------------------------ constraints
     def nom_set_constraint_surface(self, vertices, triangles, name="default"):
-        """Set a closed triangulated surface for the constraints (pyGeo's ``setSurface``)."""
+        """Set a closed triangulated surface for the constraints (pyGeo's ``setSurface``).
+
+        Parameters
+        ----------
+        vertices : (M, 3) array_like
+            Vertex coordinates.
+        triangles : (T, 3) array_like of int
+            Vertex indices of each triangle.
+        name : str
+            The surface's name, for the ``surface`` argument of the constraints.
+        """
         self._surfaces[name] = check_triangulation(vertices, triangles, f"surface {name!r}")
 
     def _surface(self, name):
@@ -185,14 +271,48 @@ class MPhysGeometry(GeometryComp):
 
     def nom_add_thickness_constraints_2d(self, name, le, te, n_span, n_chord, scaled=True,
                                          surface="default", direction=(0, 0, 1)):
-        """Add output ``name`` of ``n_span * n_chord`` thicknesses (span-major)."""
+        """Add output ``name`` of ``n_span * n_chord`` thicknesses (span-major).
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        le, te : (L, 3) array_like
+            Leading- and trailing-edge polylines, slightly inside the surface.
+        n_span, n_chord : int
+            Stations along the span and the chord.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        direction : (3,) array_like
+            Thickness direction (default ``z``).
+        """
         v, t = self._surface(surface)
         self._add_constraint(name, ThicknessGrid(le, te, n_span, n_chord, v, t, direction),
                              scaled)
 
     def nom_add_thickness_constraints_1d(self, name, points, n, scaled=True, surface="default",
                                          direction=(0, 0, 1)):
-        """Add output ``name`` of ``n`` thicknesses along a polyline (pyGeo's 1-D version)."""
+        """Add output ``name`` of ``n`` thicknesses along a polyline (pyGeo's 1-D version).
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        points : (L, 3) array_like
+            The polyline, inside the surface.
+        n : int
+            Stations along it.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        direction : (3,) array_like
+            Thickness direction (default ``z``).
+        """
         v, t = self._surface(surface)
         self._add_constraint(name, ThicknessGrid(points, points, n, 1, v, t, direction), scaled)
 
@@ -202,6 +322,22 @@ class MPhysGeometry(GeometryComp):
 
         With ``le`` and ``te`` the volume is that of the block spanned by a thickness grid
         (pyGeo's ``addVolumeConstraint``); without them, the volume enclosed by the surface.
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        le, te : (L, 3) array_like, optional
+            Leading- and trailing-edge polylines of the thickness grid.
+        n_span, n_chord : int
+            Stations of the grid.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        direction : (3,) array_like
+            Thickness direction (default ``z``).
         """
         v, t = self._surface(surface)
         if le is None and te is None:
@@ -213,27 +349,94 @@ class MPhysGeometry(GeometryComp):
 
     def nom_add_le_radius_constraints(self, name, le, te, n_span, scaled=True,
                                       surface="default", direction=(0, 0, 1), offset=0.01):
-        """Add output ``name``: leading-edge radius proxies at ``n_span`` stations."""
+        """Add output ``name``: leading-edge radius proxies at ``n_span`` stations.
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        le, te : (L, 3) array_like
+            Polylines inside the surface near the leading and the trailing edge.
+        n_span : int
+            Stations along the span.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        direction : (3,) array_like
+            Thickness direction (default ``z``).
+        offset : float
+            Distance of the upper and lower points behind the edge, in local chords.
+        """
         v, t = self._surface(surface)
         self._add_constraint(name, EdgeRadius(le, te, n_span, v, t, direction, offset), scaled)
 
     def nom_add_te_radius_constraints(self, name, le, te, n_span, scaled=True,
                                       surface="default", direction=(0, 0, 1), offset=0.01):
-        """Add output ``name``: trailing-edge radius proxies at ``n_span`` stations."""
+        """Add output ``name``: trailing-edge radius proxies at ``n_span`` stations.
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        le, te : (L, 3) array_like
+            Polylines inside the surface near the leading and the trailing edge.
+        n_span : int
+            Stations along the span.
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        direction : (3,) array_like
+            Thickness direction (default ``z``).
+        offset : float
+            Distance of the upper and lower points from the trailing edge towards the
+            leading edge, in local chords.
+        """
         v, t = self._surface(surface)
         self._add_constraint(name, EdgeRadius(te, le, n_span, v, t, direction, offset), scaled)
 
     def nom_add_area_constraint(self, name, axis=None, scaled=True, surface="default"):
-        """Add output ``name``: wetted area, or area projected along ``axis`` (planform)."""
+        """Add output ``name``: wetted area, or area projected along ``axis`` (planform).
+
+        Parameters
+        ----------
+        name : str
+            The constraint (and output) name.
+        axis : {"x", "y", "z", 0, 1, 2}, optional
+            Project on the plane normal to it (default: the wetted area).
+        scaled : bool
+            Divide by the value on the undeformed geometry (1.0 is "unchanged").
+        surface : str
+            The constraint surface (:meth:`nom_set_constraint_surface`) the points are
+            found on.
+        """
         v, t = self._surface(surface)
         self._add_constraint(name, SurfaceArea(v, t, axis), scaled)
 
     def nom_get_geometry(self):
-        """Return the :class:`omffd.geometry.Geometry` (to call its methods directly)."""
+        """Return the geometry, to call its methods directly.
+
+        Returns
+        -------
+        omffd.geometry.Geometry
+        """
         return self.geometry
 
     def nom_get_points(self, name):
-        """Return the undeformed coordinates (N, 3) of a constraint or point set, for plots."""
+        """Return the undeformed coordinates of a constraint or point set, for plots.
+
+        Parameters
+        ----------
+        name : str
+            A constraint's or point set's name.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         if name in self.geometry.constraints:
             return np.array(self.geometry.constraints[name][0].points)
         return np.array(self.geometry.point_sets[name].points)
