@@ -1,72 +1,81 @@
-"""Time one surrogate cycle: kriging fit for 17 variables x 161 samples plus the infill search.
+"""Time one surrogate cycle: kriging fits for 17 variables x 161 samples plus the infill search.
 
-Usage: ``python benchmarks/bench_opt_cycle.py [--n-start 2] [--constraints 1]``; prints JSON.
-The figure of the issue is <= 20 s on a 2-core machine (SMT's KRG alone: 77 s with its
-default n_start=10 and threaded BLAS).
+Usage: ``python benchmarks/bench_opt_cycle.py [--objectives 1] [--constraints 1]``; prints
+JSON. One cycle is what the driver does between two batches (:class:`omffd.opt.infill_cycle.
+InfillCycle`): fit one kriging model per objective and per constraint, then the NSGA-II infill
+search and the batch of 4 (kriging believer). Goals: one objective and one constraint <= 20 s;
+two objectives and two constraints <= 30 s, on the 2-core reference machine (SMT's KRG alone:
+77 s with its default n_start=10 and threaded BLAS).
 """
 
 import argparse
 import json
 import time
+from types import SimpleNamespace
 
 import numpy as np
 from smt.sampling_methods import LHS
 
-from omffd.opt.infill import infill_search
-from omffd.opt.surrogate import KrigingSurrogate
+from omffd.opt.infill_cycle import InfillCycle
+from omffd.opt.sample_set import SampleSet
+from omffd.opt.surrogate_driver import SurrogateDriver
 
 
-def objective(x):
-    return np.sum((x - 0.3) ** 2, axis=1) + 0.3 * np.sin(6 * x[:, 0]) * x[:, 1]
+def objectives(x, n_obj):
+    f1 = np.sum((x - 0.3) ** 2, axis=1) + 0.3 * np.sin(6 * x[:, 0]) * x[:, 1]
+    f2 = np.sum((x - 0.7) ** 2, axis=1) + 0.2 * np.cos(5 * x[:, 2])
+    f3 = np.sum(np.abs(x - 0.5), axis=1)
+    return np.c_[f1, f2, f3][:, :n_obj]
 
 
-def constraint(x):
-    return (0.5 - np.sum(x[:, :4], axis=1) / 4)[:, None]
+def constraints(x, n_con):
+    g = [0.5 - np.sum(x[:, :4], axis=1) / 4, np.sum(x[:, 4:8], axis=1) / 4 - 0.8]
+    return np.array(g[:n_con]).T.reshape(len(x), n_con)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--n-var", type=int, default=17)
     parser.add_argument("--n-samples", type=int, default=161)
+    parser.add_argument("--objectives", type=int, default=1, choices=(1, 2, 3))
+    parser.add_argument("--constraints", type=int, default=1, choices=(0, 1, 2))
     parser.add_argument("--n-start", type=int, default=2)
-    parser.add_argument("--constraints", type=int, default=1, choices=(0, 1))
     parser.add_argument("--model", default="KRG", choices=("KRG", "KPLS"))
-    parser.add_argument("--pop", type=int, default=100)
-    parser.add_argument("--generations", type=int, default=100)
+    parser.add_argument("--batch", type=int, default=4)
     args = parser.parse_args()
-    d = args.n_var
-    lo, hi = np.zeros(d), np.ones(d)
-    x = LHS(xlimits=np.c_[lo, hi], criterion="ese", seed=0)(args.n_samples)
-    y = objective(x)
-    c = constraint(x)
+    d, n_obj, n_con = args.n_var, args.objectives, args.constraints
+    x = LHS(xlimits=np.c_[np.zeros(d), np.ones(d)], criterion="ese", seed=0)(args.n_samples)
+    f, c = objectives(x, n_obj), constraints(x, n_con)
+    samples = SampleSet(d, n_con, n_obj)
+    for xi, fi, ci in zip(x, f, c):
+        samples.add(xi, fi, ci, True, "evaluated", 0)
+    layout = SimpleNamespace(lower=np.zeros(d), upper=np.ones(d), n_var=d, n_obj=n_obj,
+                             n_con=n_con, con_lower=np.full(n_con, -np.inf),
+                             con_upper=np.zeros(n_con))
+    options = SurrogateDriver(n_start=args.n_start, surrogate=args.model, seed=0,
+                              batch_size=args.batch).options
+    ref = None
+    if n_obj > 1:
+        ok = np.all(c <= 0, axis=1)
+        ref = f[ok].max(axis=0) + 0.1 * np.ptp(f[ok], axis=0)
+    cycle = InfillCycle(layout, options)
     t0 = time.perf_counter()
-    sur = KrigingSurrogate(lo, hi, model=args.model, n_start=args.n_start, seed=0).fit(x, y)
-    sur_c = None
-    if args.constraints:
-        sur_c = KrigingSurrogate(lo, hi, model=args.model, n_start=args.n_start,
-                                 seed=0).fit(x, c)
-    t1 = time.perf_counter()
-
-    def predict(z):
-        m, s = sur.predict(z)
-        if sur_c is None:
-            return m[:, 0], s[:, 0], np.zeros((len(z), 0)), np.zeros((len(z), 0))
-        cm, cs = sur_c.predict(z)
-        return m[:, 0], s[:, 0], cm, cs
-
-    feas = c[:, 0] <= 0
-    res = infill_search(predict, lo, hi, float(y[feas].min()), x, batch_size=4,
-                        con_lower=np.array([-np.inf] * args.constraints),
-                        con_upper=np.zeros(args.constraints), pop_size=args.pop,
-                        n_generations=args.generations, seed=0)
-    t2 = time.perf_counter()
+    cycle.new_surrogate().fit(x, f)
+    if n_con:
+        cycle.new_surrogate().fit(x, c)
+    t_fit = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    front, sur = cycle.run(samples, np.random.default_rng(0), ref)
+    t_cycle = time.perf_counter() - t0
     xt = np.random.default_rng(1).random((500, d))
-    rmse = float(np.sqrt(np.mean((sur.predict(xt)[0][:, 0] - objective(xt)) ** 2)))
+    err = sur.predict(xt)[0] - objectives(xt, n_obj)
     print(json.dumps({
-        "n_var": d, "n_samples": args.n_samples, "model": args.model, "n_start": args.n_start,
-        "n_models": 1 + args.constraints, "fit_s": t1 - t0, "infill_s": t2 - t1,
-        "cycle_s": t2 - t0, "batch": res.x.shape[0], "max_ei": res.max_ei,
-        "test_rmse_over_std": rmse / float(np.std(objective(xt))),
+        "n_var": d, "n_samples": args.n_samples, "n_obj": n_obj, "n_con": n_con,
+        "model": args.model, "n_start": args.n_start, "fit_s": t_fit,
+        "infill_s": t_cycle - t_fit, "cycle_s": t_cycle, "batch": int(front.x.shape[0]),
+        "max_criterion": front.max_ei,
+        "test_rmse_over_std": (np.sqrt(np.mean(err**2, axis=0))
+                               / np.std(objectives(xt, n_obj), axis=0)).tolist(),
     }, indent=2))
 
 

@@ -1,7 +1,7 @@
 """SurrogateDriver against SMT's EGO (criterion EI) at equal initial design and budget.
 
-Usage: ``python benchmarks/bench_opt_ego.py [--seeds 5]``; prints JSON with the best value
-found per seed and the medians. Problems: Branin with the constraint of
+Usage: ``python benchmarks/bench_opt_ego.py [--seeds 5] [--driver-only]``; prints JSON with
+the best value found per seed and the medians. Problems: Branin with the constraint of
 :func:`omffd.opt.analytic_problems.branin_constraint` (SMT's EGO has no constraints: it gets
 the exterior penalty ``f + 1000 max(g, 0)`` and its best *feasible* sample is reported), and
 the unconstrained 6-D Hartmann function.
@@ -41,7 +41,8 @@ def run_driver(name, xdoe, seed, **options):
     if con is not None:
         prob.model.add_constraint("g", upper=0.0)
     opts = dict(initial_cases=[{"x": x} for x in xdoe], max_evaluations=budget,
-                batch_size=batch, seed=seed, sobol_samples=0, infill_generations=60)
+                batch_size=batch, seed=seed, sobol_samples=0, infill_generations=60,
+                progress=False)
     opts.update(options)
     prob.driver = SurrogateDriver(**opts)
     prob.setup()
@@ -69,17 +70,17 @@ def run_ego(name, xdoe, seed, n_start=10):
     return float(np.min(vals))
 
 
-def compare(name, seeds, ego_n_start=10):
+def compare(name, seeds, ego_n_start=10, with_ego=True, **options):
     _, _, lo, hi, n_doe, budget, _ = PROBLEMS[name]
     ours, theirs, used, t_ours, t_theirs = [], [], [], 0.0, 0.0
     for seed in seeds:
         xdoe = LHS(xlimits=np.c_[lo, hi], criterion="ese", seed=seed)(n_doe)
         t0 = time.perf_counter()
-        best, n_used = run_driver(name, xdoe, seed)
+        best, n_used = run_driver(name, xdoe, seed, **options)
         ours.append(best)
         used.append(n_used)
         t1 = time.perf_counter()
-        theirs.append(run_ego(name, xdoe, seed, ego_n_start))
+        theirs.append(run_ego(name, xdoe, seed, ego_n_start) if with_ego else np.nan)
         t_ours += t1 - t0
         t_theirs += time.perf_counter() - t1
         print(f"{name} seed {seed}: driver {ours[-1]:.6g} ({t1 - t0:.1f} s), "
@@ -99,9 +100,14 @@ def main():
                         help="problem(s) to run (default: all)")
     parser.add_argument("--ego-n-start", type=int, default=10,
                         help="n_start of EGO's KRG (SMT's default: 10)")
+    parser.add_argument("--driver-only", action="store_true", help="skip SMT's EGO")
+    parser.add_argument("--batch-method", default=None,
+                        help="the driver's batch_method option (default: the driver's)")
     args = parser.parse_args()
     names = args.problem or list(PROBLEMS)
-    out = {name: compare(name, range(args.seeds), args.ego_n_start) for name in names}
+    options = {} if args.batch_method is None else {"batch_method": args.batch_method}
+    out = {name: compare(name, range(args.seeds), args.ego_n_start, not args.driver_only,
+                         **options) for name in names}
     print(json.dumps(out, indent=2))
 
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from omffd.opt.analytic_problems import bnh, zdt1, zdt2, zdt3
 from omffd.opt.genetic_algorithm import nsga2
-from omffd.opt.hypervolume import hypervolume_2d
+from omffd.opt.hypervolume_indicator import hypervolume_2d
 
 PROBLEMS = {
     "zdt1": (zdt1, np.zeros(30), np.ones(30), [1.1, 1.1], 0),

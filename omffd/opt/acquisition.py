@@ -16,6 +16,7 @@ from scipy.special import erfcx, log_ndtr, ndtr
 
 __all__ = [
     "expected_improvement",
+    "log1mexp",
     "log_expected_improvement",
     "log_probability_of_feasibility",
     "probability_of_feasibility",
@@ -23,13 +24,30 @@ __all__ = [
 
 _LOG_2PI_HALF = 0.5 * np.log(2.0 * np.pi)
 _LOG_PI_2_HALF = 0.5 * np.log(np.pi / 2.0)
-_INV_SQRT_EPS = 1.0 / np.sqrt(np.finfo(float).eps)
+_Z_ASYMPTOTIC = -1e3  # below: the asymptotic series of h, exact to 105 / z^6 (relative)
 
 
-def _log1mexp(a):
-    """Return ``log(1 - exp(a))`` for ``a < 0`` accurately."""
+def log1mexp(a):
+    """Return ``log(1 - exp(a))`` for ``a < 0`` without cancellation (Maechler, 2012).
+
+    Parameters
+    ----------
+    a : array_like
+        Negative values (``-inf`` gives 0).
+
+    Returns
+    -------
+    ndarray
+        ``log(1 - exp(a))``.
+
+    Examples
+    --------
+    >>> float(log1mexp(-1e-20))  # log(1e-20)
+    -46.051701859880914
+    """
     a = np.asarray(a, dtype=float)
-    return np.where(a > -np.log(2.0), np.log(-np.expm1(a)), np.log1p(-np.exp(a)))
+    with np.errstate(divide="ignore"):  # both branches are evaluated; each is used where exact
+        return np.where(a > -np.log(2.0), np.log(-np.expm1(a)), np.log1p(-np.exp(a)))
 
 
 def _log_h(z):
@@ -39,13 +57,17 @@ def _log_h(z):
     mid = z > -1.0
     zm = z[mid]
     out[mid] = np.log(zm * ndtr(zm) + np.exp(-0.5 * zm**2 - _LOG_2PI_HALF))
-    tail = (~mid) & (z > -_INV_SQRT_EPS)
+    tail = (~mid) & (z > _Z_ASYMPTOTIC)
     zt = z[tail]
     out[tail] = (-0.5 * zt**2 - _LOG_2PI_HALF
-                 + _log1mexp(np.log(erfcx(-zt / np.sqrt(2.0)) * np.abs(zt)) + _LOG_PI_2_HALF))
+                 + log1mexp(np.log(erfcx(-zt / np.sqrt(2.0)) * np.abs(zt)) + _LOG_PI_2_HALF))
+    # h(z) = phi(z) / z^2 (1 - 3 / z^2 + 15 / z^4 - ...): the erfcx form rounds to log(1) here
     far = (~mid) & ~tail
     zf = z[far]
-    out[far] = -0.5 * zf**2 - _LOG_2PI_HALF - 2.0 * np.log(np.abs(zf))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv2 = 1.0 / zf**2
+        out[far] = (-0.5 * zf**2 - _LOG_2PI_HALF - 2.0 * np.log(np.abs(zf))
+                    + np.log1p(inv2 * (-3.0 + 15.0 * inv2)))
     return out
 
 
@@ -66,14 +88,15 @@ def log_expected_improvement(mean, std, f_min):
         Predicted mean.
     std : array_like
         Predicted standard deviation (>= 0), broadcast against `mean`.
-    f_min : float
-        Best objective value observed so far.
+    f_min : float or array_like
+        Best objective value observed so far (the threshold), broadcast against `mean`;
+        ``-inf`` gives ``-inf``.
 
     Returns
     -------
     ndarray
-        ``log EI``; finite wherever ``std > 0``, and ``log(max(f_min - mean, 0))`` where
-        ``std == 0`` (``-inf`` for no improvement).
+        ``log EI``; finite wherever ``std > 0`` and ``f_min > -inf``, and
+        ``log(max(f_min - mean, 0))`` where ``std == 0`` (``-inf`` for no improvement).
 
     Examples
     --------
@@ -81,12 +104,14 @@ def log_expected_improvement(mean, std, f_min):
     0.3989422804014327
     """
     mean, std = _check(mean, std)
+    mean, std, f_min = np.broadcast_arrays(mean, std, np.asarray(f_min, dtype=float))
     out = np.empty(mean.shape)
     pos = std > 0
-    z = (f_min - mean[pos]) / std[pos]
-    out[pos] = np.log(std[pos]) + _log_h(z)
+    with np.errstate(invalid="ignore"):
+        z = (f_min[pos] - mean[pos]) / std[pos]
+    out[pos] = np.log(std[pos]) + _log_h(np.where(np.isneginf(f_min[pos]), -np.inf, z))
     with np.errstate(divide="ignore"):
-        out[~pos] = np.log(np.maximum(f_min - mean[~pos], 0.0))
+        out[~pos] = np.log(np.maximum(f_min[~pos] - mean[~pos], 0.0))
     return out
 
 
@@ -138,7 +163,7 @@ def log_probability_of_feasibility(mean, std, lower=-np.inf, upper=0.0):
         diff = np.where(np.isneginf(la), -np.inf, la - lb)
     # log(Phi(b) - Phi(a)) = log Phi(b) + log(1 - exp(log Phi(a) - log Phi(b)))
     with np.errstate(divide="ignore"):
-        tail = np.where(diff < 0, _log1mexp(np.minimum(diff, -1e-300)), -np.inf)
+        tail = np.where(diff < 0, log1mexp(np.minimum(diff, -1e-300)), -np.inf)
     out[pos] = lb + tail
     inside = (mean[~pos] >= lower[~pos]) & (mean[~pos] <= upper[~pos])
     out[~pos] = np.where(inside, 0.0, -np.inf)

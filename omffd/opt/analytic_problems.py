@@ -11,7 +11,10 @@ __all__ = [
     "bnh",
     "branin",
     "branin_constraint",
+    "hartmann3",
     "hartmann6",
+    "log_goldstein_price",
+    "six_hump_camel",
     "zdt1",
     "zdt2",
     "zdt3",
@@ -98,3 +101,32 @@ def hartmann6(x):
     x = np.atleast_2d(x)
     inner = np.sum(_H_A[None] * (x[:, None, :] - _H_P[None]) ** 2, axis=2)
     return -np.sum(_H_ALPHA * np.exp(-inner), axis=1)
+
+
+_H3_A = np.array([[3.0, 10, 30], [0.1, 10, 35], [3.0, 10, 30], [0.1, 10, 35]])
+_H3_P = 1e-4 * np.array([[3689, 1170, 2673], [4699, 4387, 7470], [1091, 8732, 5547],
+                         [381, 5743, 8828]])
+
+
+def hartmann3(x):
+    """Three-dimensional Hartmann function on ``[0, 1]^3``; minimum -3.86278."""
+    x = np.atleast_2d(x)
+    inner = np.sum(_H3_A[None] * (x[:, None, :] - _H3_P[None]) ** 2, axis=2)
+    return -np.sum(_H_ALPHA * np.exp(-inner), axis=1)
+
+
+def log_goldstein_price(x):
+    """Logarithm of the Goldstein-Price function on ``[-2, 2]^2``; minimum log 3 at (0, -1)."""
+    x = np.atleast_2d(x)
+    x1, x2 = x[:, 0], x[:, 1]
+    a = 1 + (x1 + x2 + 1) ** 2 * (19 - 14 * x1 + 3 * x1**2 - 14 * x2 + 6 * x1 * x2 + 3 * x2**2)
+    b = 30 + (2 * x1 - 3 * x2) ** 2 * (18 - 32 * x1 + 12 * x1**2 + 48 * x2 - 36 * x1 * x2
+                                       + 27 * x2**2)
+    return np.log(a * b)
+
+
+def six_hump_camel(x):
+    """Six-hump camel function on ``[-3, 3] x [-2, 2]``; minimum -1.03163 (two points)."""
+    x = np.atleast_2d(x)
+    x1, x2 = x[:, 0], x[:, 1]
+    return ((4 - 2.1 * x1**2 + x1**4 / 3) * x1**2 + x1 * x2 + (-4 + 4 * x2**2) * x2**2)

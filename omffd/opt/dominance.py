@@ -8,10 +8,12 @@ constraint ``g`` is satisfied when ``g <= 0``.
 import numpy as np
 
 __all__ = [
+    "compromise_index",
     "constraint_violation",
     "crowding_distance",
     "fast_non_dominated_sort",
     "non_dominated",
+    "pareto_indices",
 ]
 
 
@@ -152,3 +154,53 @@ def non_dominated(f):
     equal = le & le.T
     earlier_copy = np.any(np.triu(equal, k=1), axis=0)
     return ok & ~dominated & ~earlier_copy
+
+
+def pareto_indices(f, mask=None):
+    """Return the indices of the non-dominated rows of `f` among `mask`, by first objective.
+
+    Parameters
+    ----------
+    f : (n, n_obj) array_like
+        Objective values (minimized).
+    mask : (n,) array_like of bool, optional
+        Rows allowed (e.g. the feasible samples); default all.
+
+    Returns
+    -------
+    (p,) ndarray of int
+        Indices of the Pareto set, sorted by the first objective (copies kept once).
+    """
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 2:
+        raise ValueError(f"`f` must be a 2-dimensional array, got shape {f.shape}.")
+    idx = np.arange(f.shape[0]) if mask is None else np.flatnonzero(mask)
+    idx = idx[non_dominated(f[idx])] if idx.size else idx
+    return idx[np.lexsort(f[idx].T[::-1])] if idx.size else idx
+
+
+def compromise_index(f):
+    """Return the row of `f` nearest the ideal point once each objective is scaled to [0, 1].
+
+    Parameters
+    ----------
+    f : (p, n_obj) array_like
+        Objectives of a Pareto set (at least one row).
+
+    Returns
+    -------
+    int
+        Index of the compromise (knee) design: least Euclidean distance to the ideal point
+        (the minimum of each objective) after dividing each objective by its range.
+
+    Examples
+    --------
+    >>> compromise_index([[0.0, 1.0], [0.4, 0.4], [1.0, 0.0]])
+    1
+    """
+    f = np.asarray(f, dtype=float)
+    if f.ndim != 2 or f.shape[0] == 0:
+        raise ValueError(f"`f` must have shape (p, n_obj) with p >= 1, got {f.shape}.")
+    span = np.ptp(f, axis=0)
+    u = (f - f.min(axis=0)) / np.where(span > 0, span, 1.0)
+    return int(np.argmin(np.sum(u**2, axis=1)))

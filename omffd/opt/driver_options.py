@@ -2,6 +2,8 @@
 
 import os
 
+import numpy as np
+
 __all__ = ["declare_driver_options"]
 
 
@@ -48,6 +50,20 @@ def declare_driver_options(opt):
                 desc="Smallest probability of feasibility of an infill point ('pof').")
     opt.declare("equality_tol", default=1e-4, types=float, lower=0.0,
                 desc="Half-width of the feasible band of equality constraints (scaled).")
+    opt.declare("ref_point", default=None, types=(list, tuple, np.ndarray), allow_none=True,
+                desc="Reference point of the hypervolume for 2 or 3 objectives (unscaled, one "
+                     "value per objective); default: from the samples at the first infill "
+                     "cycle, the worst feasible value of each objective plus 10 % of its "
+                     "range.")
+    opt.declare("batch_method", default="believer", values=("believer", "front"),
+                desc="Points 2.. of a batch: 'believer' takes the points already chosen as "
+                     "known at their predicted values (kriging believer) and adds, for one "
+                     "objective, the least predicted objective among the points the batch "
+                     "does not explain, for several the largest believed EHVI; 'front' "
+                     "spreads the batch along the infill front.")
+    opt.declare("believer_std_ratio", default=0.3, types=float, lower=0.0, upper=1.0,
+                desc="One objective, 'believer': a batch point keeps at least this fraction "
+                     "of its predictive standard deviation once the other points are known.")
     opt.declare("infill_pop_size", default=100, types=int, lower=4,
                 desc="NSGA-II population of the infill search.")
     opt.declare("infill_generations", default=100, types=int, lower=0,

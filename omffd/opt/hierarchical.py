@@ -146,6 +146,12 @@ class HierarchicalOptimization:
         ``refine(previous_result) -> (build, mapping)`` that decides the next level from the
         previous one (adaptive mode, e.g. with :func:`select_by_significance`).
 
+    Notes
+    -----
+    With several objectives every sample of every objective is mapped; a level whose driver
+    has no ``ref_point`` gets the first level's, so that the hypervolumes of the levels are
+    measured against one reference point.
+
     Examples
     --------
     ``HierarchicalOptimization([build_coarse, (build_fine, mapping)]).run()`` returns a
@@ -166,7 +172,7 @@ class HierarchicalOptimization:
         self.levels = levels
 
     @staticmethod
-    def _run_level(build, prior):
+    def _run_level(build, prior, ref_point=None):
         from omffd.opt.surrogate_driver import SurrogateDriver
 
         prob = build()
@@ -178,6 +184,8 @@ class HierarchicalOptimization:
             prob.setup()
         if prior is not None:
             driver.options["prior_samples"] = prior
+        if ref_point is not None and driver.options["ref_point"] is None:
+            driver.options["ref_point"] = list(ref_point)  # one hypervolume over the levels
         prob.run_driver()
         result = driver.optimization_result
         prob.cleanup()
@@ -198,11 +206,13 @@ class HierarchicalOptimization:
             else:
                 build, mapping = lev(results[-1]) if not isinstance(lev, tuple) else lev
                 prior = results[-1].prior_samples(mapping)
-            res = self._run_level(build, prior)
+            ref = results[0].ref_point_model if results else None
+            res = self._run_level(build, prior, ref)
             results.append(res)
-            _logger.info("level %d: %d variables, %d new evaluations, %d reused, best %.6g",
-                         i, res.x.shape[1], res.n_evaluations,
-                         int(np.sum(res.source != "evaluated")), res.best_f)
-            if res.sobol is not None:
-                _logger.info("level %d significance:\n%s", i, res.sobol.table())
+            _logger.info("level %d: %d variables, %d new evaluations, %d reused, %s", i,
+                         res.x.shape[1], res.n_evaluations,
+                         int(np.sum(res.source != "evaluated")), res.message.split(". ")[0])
+            sobols = res.sobol if isinstance(res.sobol, list) else [res.sobol]
+            for sob in [sob for sob in sobols if sob is not None]:
+                _logger.info("level %d significance:\n%s", i, sob.table())
         return HierarchicalResult(levels=results)

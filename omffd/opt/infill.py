@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omffd.opt.acquisition import log_expected_improvement, log_probability_of_feasibility
+from omffd.opt.acquisition import log_expected_improvement
+from omffd.opt.candidates import infill_constraints, pick_candidates
 from omffd.opt.dominance import constraint_violation
 from omffd.opt.genetic_algorithm import nsga2
 
@@ -47,39 +48,24 @@ class InfillResult:
     max_ei: float
 
 
-def _min_dist(a, b):
-    """Distance of each row of `a` to its nearest row of `b` (inf if `b` is empty)."""
-    if b.shape[0] == 0:
-        return np.full(a.shape[0], np.inf)
-    d2 = np.sum(a**2, 1)[:, None] + np.sum(b**2, 1)[None, :] - 2.0 * a @ b.T
-    return np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+def _objectives(predict, f_min, con_lower, con_upper, constraint_mode, pof_min, lower, span,
+                u_failed, failure_radius):
+    """Return ``objectives(x) -> (f, g)``: f = (mean, -log EI) and the infill constraints."""
 
+    def objectives(x):
+        fm, fs, cm, cs = predict(x)
+        g, log_pof = infill_constraints(x, cm, cs, con_lower, con_upper, constraint_mode,
+                                        pof_min, lower, span, u_failed, failure_radius)
+        lei = log_expected_improvement(fm, fs, f_min) + log_pof
+        return np.c_[fm, -np.maximum(lei, _LOG_FLOOR)], g
 
-def _spread_pick(order, cand_u, taken_u, k, min_distance, spread=True):
-    """Take up to `k` candidates of `order` (evenly spaced in it if `spread`), no duplicates."""
-    picked = []
-    n = len(order)
-    if n == 0 or k == 0:
-        return picked
-    sequence = list(range(n))
-    if spread:
-        targets = np.unique(np.round(np.linspace(0, n - 1, min(k, n))).astype(int)).tolist()
-        sequence = targets + [i for i in range(n) if i not in set(targets)]
-    taken = taken_u.copy()
-    for i in sequence:
-        if len(picked) == k:
-            break
-        u = cand_u[order[i]][None]
-        if _min_dist(u, taken)[0] > min_distance:
-            picked.append(order[i])
-            taken = np.vstack([taken, u])
-    return picked
+    return objectives
 
 
 def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower=None,
                   con_upper=None, constraint_mode="mean", pof_min=0.1, x_failed=None,
                   failure_radius=0.05, min_distance=1e-3, pop_size=100, n_generations=100,
-                  seed=None, initial_population=None):
+                  seed=None, initial_population=None, believe=None, believer_std_ratio=0.3):
     """Find a batch of new sample points by NSGA-II over (predicted objective, EI).
 
     Parameters
@@ -116,6 +102,17 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         Random seed.
     initial_population : (p, n_var) array_like, optional
         Points seeding the NSGA-II population (e.g. the best samples).
+    believe : callable, optional
+        ``believe(x_batch) -> predict_b``: the prediction after the points ``x_batch`` are
+        "observed" at their predicted means (kriging believer: same means, smaller standard
+        deviations near them). Given, the first point is the front's point of best
+        predicted objective (the point of a batch of one), and every further point has the
+        least predicted objective among the points whose believed standard deviation keeps
+        at least `believer_std_ratio` of its value -- the points the batch does not already
+        explain (a search of ``n_generations // 2`` generations seeded by the last
+        population). Not given, the batch is spread evenly along the front.
+    believer_std_ratio : float
+        See `believe`; 0 lets the batch cluster, 1 keeps it away from any correlated point.
 
     Returns
     -------
@@ -133,52 +130,41 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
     x_failed = (np.zeros((0, lower.size)) if x_failed is None
                 else np.asarray(x_failed, dtype=float).reshape(-1, lower.size))
     u_failed = (x_failed - lower) / span
-    log_pof_min = np.log(pof_min)
-
-    def objectives(x):
-        fm, fs, cm, cs = predict(x)
-        lei = log_expected_improvement(fm, fs, f_min)
-        cols = []
-        if cm.shape[1]:
-            if constraint_mode == "mean":
-                cols.append(np.maximum(con_lower - cm, cm - con_upper))
-            else:
-                lpof = log_probability_of_feasibility(cm, cs, con_lower, con_upper).sum(axis=1)
-                lei = lei + lpof
-                cols.append((log_pof_min - lpof)[:, None])
-        if u_failed.shape[0]:
-            cols.append((failure_radius - _min_dist((x - lower) / span, u_failed))[:, None])
-        g = np.hstack(cols) if cols else np.zeros((x.shape[0], 0))
-        return np.c_[fm, -np.maximum(lei, _LOG_FLOOR)], g
-
+    settings = (con_lower, con_upper, constraint_mode, pof_min, lower, span, u_failed,
+                failure_radius)
+    objectives = _objectives(predict, f_min, *settings)
+    rng = np.random.default_rng(seed)
     res = nsga2(objectives, lower, upper, pop_size=pop_size, n_generations=n_generations,
-                seed=seed, initial_population=initial_population)
+                seed=rng, initial_population=initial_population)
     cand_u = (res.x - lower) / span
     taken_u = (x_samples - lower) / span
     front = np.flatnonzero(res.front_mask)
     if front.size == 0:  # nothing feasible: the least violating first front
         front = np.flatnonzero(res.rank == 0)
     order = front[np.argsort(res.f[front, 0], kind="stable")]
-    picked = _spread_pick(order, cand_u, taken_u, batch_size, min_distance)
-    if len(picked) < batch_size:  # fill from the rest of the population, best rank first
+    k_front = 1 if believe is not None else batch_size
+    picked = pick_candidates(order, cand_u, taken_u, k_front, min_distance)
+    if len(picked) < k_front:  # fill from the rest of the population, best rank first
         already = np.vstack([taken_u, cand_u[picked]]) if picked else taken_u
         others = np.setdiff1d(np.arange(res.x.shape[0]), picked)
         others = others[np.lexsort((res.f[others, 0], res.rank[others]))]
-        picked += _spread_pick(others, cand_u, already, batch_size - len(picked), min_distance,
+        picked += pick_candidates(others, cand_u, already, k_front - len(picked), min_distance,
                                spread=False)
-    if len(picked) < batch_size:  # collapsed population: best EI among random points
-        rng = np.random.default_rng(seed)
-        xr = lower + rng.random((20 * pop_size, lower.size)) * span
+    x_new = res.x[picked]
+    if believe is not None and x_new.shape[0]:
+        x_new = _believer_batch(x_new, res.x, predict, believe, settings, batch_size, taken_u,
+                                min_distance, pop_size, max(n_generations // 2, 1), rng,
+                                believer_std_ratio)
+    if x_new.shape[0] < batch_size:  # collapsed population: best EI among random points
+        rng_r = np.random.default_rng(seed)
+        xr = lower + rng_r.random((20 * pop_size, lower.size)) * span
         fr, gr = objectives(xr)
         ur = (xr - lower) / span
-        already = np.vstack([taken_u, cand_u[picked]]) if picked else taken_u
+        already = np.vstack([taken_u, (x_new - lower) / span])
         order_r = np.lexsort((fr[:, 1], constraint_violation(gr)))
-        extra = _spread_pick(order_r, ur, already, batch_size - len(picked), min_distance,
+        extra = pick_candidates(order_r, ur, already, batch_size - x_new.shape[0], min_distance,
                              spread=False)
-        cand_u = np.vstack([cand_u, ur[extra]])
-        x_new = np.vstack([res.x[picked], xr[extra]])
-    else:
-        x_new = res.x[picked]
+        x_new = np.vstack([x_new, xr[extra]])
     feasible = np.flatnonzero(res.feasible)
     max_ei = float(np.exp(-res.f[feasible, 1].min())) if feasible.size else 0.0
     return InfillResult(
@@ -186,3 +172,37 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         front_x=res.x[order], front_mean=res.f[order, 0], front_ei=np.exp(-res.f[order, 1]),
         max_ei=max_ei,
     )
+
+
+def _believer_batch(x_new, population, predict, believe, settings, batch_size, taken_u,
+                    min_distance, pop_size, n_generations, rng, std_ratio):
+    """Add points of least predicted objective that the batch does not already explain.
+
+    A candidate is admissible when its standard deviation, once the batch so far is taken as
+    observed (``believe``), keeps at least `std_ratio` of its value (its uncertainty is not
+    resolved by the batch); among the admissible points, the one of least predicted
+    objective joins the batch, until it is full or no admissible point is left.
+    """
+    lower, span = settings[4], settings[5]
+    batch = [x for x in x_new]
+    while len(batch) < batch_size:
+        xb = np.array(batch)
+        predict_b = believe(xb)
+
+        def least_mean(x, predict_b=predict_b):
+            fm, fs, cm, cs = predict(x)
+            g, _ = infill_constraints(x, cm, cs, *settings)
+            return fm[:, None], np.c_[g, std_ratio * fs - predict_b(x)[1]]
+
+        res = nsga2(least_mean, lower, lower + span, pop_size=pop_size,
+                    n_generations=n_generations, seed=rng, initial_population=population)
+        order = np.lexsort((res.f[:, 0], constraint_violation(res.g)))
+        order = order[constraint_violation(res.g[order]) == 0.0]
+        already = np.vstack([taken_u, (xb - lower) / span])
+        pick = pick_candidates(order, (res.x - lower) / span, already, 1, min_distance,
+                               spread=False)
+        if not pick:
+            break
+        batch.append(res.x[pick[0]])
+        population = res.x
+    return np.array(batch)

@@ -4,6 +4,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omffd.opt.dominance import compromise_index, pareto_indices
+from omffd.opt.hypervolume_indicator import hypervolume
+
 __all__ = ["SurrogateResult"]
 
 
@@ -11,19 +14,19 @@ __all__ = ["SurrogateResult"]
 class SurrogateResult:
     """All samples and the outcome of a surrogate-based optimization.
 
-    Design variables, objective and constraints are given both in the driver's scaled space
+    Design variables, objectives and constraints are given both in the driver's scaled space
     (``x``, ``f``, ``c``: the values and bounds seen by the driver after
-    ``ref``/``ref0``/``scaler``/``adder`` scaling) and unscaled (``x_model``, ``f_model``,
-    ``c_model``, in the units given to ``add_design_var``/``add_objective``/
-    ``add_constraint``), one column per scalar entry; :meth:`design` returns a sample per
-    variable.
+    ``ref``/``ref0``/``scaler``/``adder`` scaling, where every objective is minimized) and
+    unscaled (``x_model``, ``f_model``, ``c_model``, in the units given to
+    ``add_design_var``/``add_objective``/``add_constraint``), one column per scalar entry;
+    :meth:`design` and :meth:`pareto_design` return a sample per variable.
 
     Attributes
     ----------
     x : (n, n_var) ndarray
         Every sample, in the order it was obtained (prior, restarted, then evaluated).
-    f : (n,) ndarray
-        Objective, NaN for a failed evaluation.
+    f : (n,) or (n, n_obj) ndarray
+        Objective (one objective) or objectives (two or three), NaN for a failed evaluation.
     c : (n, n_con) ndarray
         Constraint values, NaN for a failed evaluation.
     x_model, f_model, c_model : ndarray
@@ -39,24 +42,33 @@ class SurrogateResult:
         Cycle in which the sample was evaluated (0 for the initial design, -1 for prior and
         restarted samples).
     front_x, front_mean, front_ei : ndarray
-        Pareto front (predicted objective, EI) of the last infill search.
+        Front of the last infill search: (predicted objective, EI) for one objective; the
+        last *predicted* Pareto front for several -- design points (n_front, n_var),
+        predicted objectives (n_front, n_obj, scaled) and their EHVI.
     history : list of dict
-        One entry per cycle: ``cycle``, ``n_evaluations``, ``best``, ``max_ei``, ``time``.
+        One entry per cycle: ``cycle``, ``n_evaluations``, ``max_ei`` (EHVI for several
+        objectives), ``time``, and ``best`` (one objective) or ``hypervolume`` and
+        ``n_pareto`` (several; scaled space, against ``ref_point``).
     desvar_slices : dict
         Column slice of each design variable in ``x``.
-    sobol : SobolIndices or None
-        Significance of the design variables from the final objective model.
+    sobol : SobolIndices, list of SobolIndices or None
+        Significance of the design variables from the final model of each objective (a list,
+        one per objective, for several).
     converged : bool
-        Whether the run stopped on the EI criterion rather than on its budget.
+        Whether the run stopped on the EI (EHVI) criterion rather than on its budget.
     n_evaluations : int
         Model evaluations run by this driver (restarted and prior samples excluded).
     feasibility_tol : float
         Constraint violation (scaled) accepted as feasible.
     failed : bool
-        True when no sample is feasible (``best_f`` is then ``inf``); ``message`` says why.
+        True when no sample is feasible; ``message`` says why.
     message : str
-        Outcome of the run: the best design, or why there is none, and what the model holds
-        at the end (see the driver's ``final_state`` option).
+        Outcome of the run: the best design (or Pareto front), or why there is none, and what
+        the model holds at the end (see the driver's ``final_state`` option).
+    objective_names : list of str
+        Names of the objectives, in the order of the columns of ``f``.
+    ref_point, ref_point_model : (n_obj,) ndarray or None
+        Reference point of the hypervolume (several objectives), scaled and unscaled.
     """
 
     x: np.ndarray
@@ -80,19 +92,49 @@ class SurrogateResult:
     feasibility_tol: float = 1e-6
     failed: bool = False
     message: str = ""
+    objective_names: list = field(default_factory=list)
+    ref_point: np.ndarray = None
+    ref_point_model: np.ndarray = None
+
+    @property
+    def n_obj(self):
+        """Number of objectives (int)."""
+        return 1 if self.f.ndim == 1 else self.f.shape[1]
 
     @property
     def feasible(self):
         """(n,) ndarray of bool: successful samples satisfying every constraint."""
         return self.success & (self.violation <= self.feasibility_tol)
 
+    def _f2(self):
+        return self.f.reshape(self.f.shape[0], -1)
+
+    @property
+    def pareto_index(self):
+        """(p,) ndarray of int: the feasible non-dominated samples, by first objective."""
+        return pareto_indices(self._f2(), self.feasible)
+
+    @property
+    def pareto_x(self):
+        """(p, n_var) ndarray: scaled design variables of the Pareto set."""
+        return self.x[self.pareto_index]
+
+    @property
+    def pareto_f(self):
+        """(p, n_obj) ndarray: scaled objectives of the Pareto set."""
+        return self._f2()[self.pareto_index]
+
     @property
     def best_index(self):
-        """Index (int) of the best feasible sample, None if there is none."""
-        idx = np.flatnonzero(self.feasible)
-        if idx.size == 0:
+        """Index (int) of the best feasible sample, None if there is none.
+
+        For several objectives: the compromise of the Pareto set, nearest the ideal point once
+        each objective is scaled to [0, 1] over the set.
+        """
+        front = self.pareto_index
+        if front.size == 0:
             return None
-        return int(idx[np.argmin(self.f[idx])])
+        return int(front[compromise_index(self._f2()[front])])
 
     @property
     def best_x(self):
@@ -102,9 +144,14 @@ class SurrogateResult:
 
     @property
     def best_f(self):
-        """float: objective of the best feasible sample (``inf`` if there is none)."""
+        """Objective(s) of the best feasible sample (``inf`` if there is none), scaled.
+
+        A float for one objective, an (n_obj,) array for several.
+        """
         i = self.best_index
-        return np.inf if i is None else float(self.f[i])
+        if self.n_obj == 1:
+            return np.inf if i is None else float(self.f[i])
+        return np.full(self.n_obj, np.inf) if i is None else self.f[i].copy()
 
     def design(self, index=None):
         """Return a sample's design variables unscaled, as a dict of arrays.
@@ -124,6 +171,41 @@ class SurrogateResult:
             raise ValueError("There is no feasible sample; pass `index` explicitly.")
         return {name: self.x_model[index, sl].copy() for name, sl in self.desvar_slices.items()}
 
+    def pareto_design(self, i):
+        """Return the `i`-th design of the Pareto set (by first objective), unscaled.
+
+        Parameters
+        ----------
+        i : int
+            Position in :attr:`pareto_index` (negative values count from the end).
+
+        Returns
+        -------
+        dict
+            Design variable name to value (unscaled).
+        """
+        front = self.pareto_index
+        if not -front.size <= i < front.size:
+            raise IndexError(f"`i` must index the {front.size} Pareto designs, got {i}.")
+        return self.design(int(front[i]))
+
+    def hypervolume(self, ref=None):
+        """Return the hypervolume of the feasible samples (scaled objectives).
+
+        Parameters
+        ----------
+        ref : (n_obj,) array_like, optional
+            Reference point (scaled); default :attr:`ref_point`.
+
+        Returns
+        -------
+        float
+        """
+        ref = self.ref_point if ref is None else np.asarray(ref, dtype=float)
+        if ref is None:
+            raise ValueError("This result has no reference point; pass `ref`.")
+        return hypervolume(self.pareto_f, ref)
+
     def prior_samples(self, mapping=None):
         """Return the samples as the ``prior_samples`` option of a (finer) driver.
 
@@ -136,7 +218,7 @@ class SurrogateResult:
         Returns
         -------
         dict
-            ``x``, ``f``, ``c`` (unscaled) and ``success`` of every sample.
+            ``x``, ``f`` (every objective), ``c`` (unscaled) and ``success`` of every sample.
         """
         x = self.x_model if mapping is None else np.asarray(mapping(self.x_model.copy()))
         if x.ndim != 2 or x.shape[0] != self.x_model.shape[0]:
@@ -146,6 +228,14 @@ class SurrogateResult:
                 "success": self.success.copy()}
 
     def best_history(self):
-        """Return the best feasible objective after each sample, (n,) ndarray (inf before)."""
-        vals = np.where(self.feasible, self.f, np.inf)
-        return np.minimum.accumulate(vals) if vals.size else vals
+        """Return the best feasible objective after each sample, (n,) ndarray (inf before).
+
+        For several objectives: the hypervolume of the feasible samples so far (scaled,
+        against :attr:`ref_point`).
+        """
+        if self.n_obj == 1:
+            vals = np.where(self.feasible, self.f, np.inf)
+            return np.minimum.accumulate(vals) if vals.size else vals
+        f, ok = self._f2(), self.feasible
+        return np.array([hypervolume(f[: i + 1][ok[: i + 1]], self.ref_point)
+                         for i in range(f.shape[0])])

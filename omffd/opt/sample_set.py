@@ -8,6 +8,8 @@ levels). It also reads the driver cases of SQLite recorder files.
 
 import numpy as np
 
+from omffd.opt.dominance import compromise_index, pareto_indices
+
 __all__ = ["SampleSet"]
 
 
@@ -110,6 +112,64 @@ class SampleSet:
                                                                      0.0)
         v = v.sum(axis=1) if self.n_con else np.zeros(len(self))
         return np.where(self.success, v, np.inf)
+
+    def feasible(self, lower, upper, tol):
+        """Return which samples succeeded and violate the constraints by at most `tol`.
+
+        Parameters
+        ----------
+        lower, upper : (n_con,) array_like
+            Feasible interval of each constraint.
+        tol : float
+            Accepted total violation.
+
+        Returns
+        -------
+        (n,) ndarray of bool
+        """
+        return self.violation(lower, upper) <= tol
+
+    def pareto(self, lower, upper, tol):
+        """Return the indices of the feasible non-dominated samples, by first objective.
+
+        Parameters
+        ----------
+        lower, upper : (n_con,) array_like
+            Feasible interval of each constraint.
+        tol : float
+            Accepted total violation.
+
+        Returns
+        -------
+        (p,) ndarray of int
+            For one objective, the best feasible sample (or none).
+        """
+        return pareto_indices(self.f, self.feasible(lower, upper, tol))
+
+    def incumbent(self, lower, upper, tol):
+        """Return the index of the best sample, or None if every sample failed.
+
+        The best feasible objective for one objective, the compromise of the Pareto set for
+        several (:func:`~omffd.opt.dominance.compromise_index`); without a feasible sample,
+        the least violating one.
+
+        Parameters
+        ----------
+        lower, upper : (n_con,) array_like
+            Feasible interval of each constraint.
+        tol : float
+            Accepted total violation.
+
+        Returns
+        -------
+        int or None
+        """
+        if not self.success.any():
+            return None
+        front = self.pareto(lower, upper, tol)
+        if front.size:
+            return int(front[compromise_index(self.f[front])])
+        return int(np.argmin(self.violation(lower, upper)))
 
     def contains(self, x, tol):
         """Return whether each point of `x` is within `tol` (max-norm) of a sample.

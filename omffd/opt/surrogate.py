@@ -6,32 +6,24 @@ training (threaded BLAS makes SMT's small dense factorizations many times slower
 means and standard deviations for all responses at once.
 """
 
-import logging
-
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 __all__ = ["KrigingSurrogate"]
 
-_logger = logging.getLogger(__name__)
+
+_CONTROLLER = []
 
 
-class _OneThread:
-    """Context manager limiting BLAS/OpenMP pools to one thread (no-op without threadpoolctl)."""
+def _one_thread():
+    """Limit the BLAS/OpenMP thread pools to one thread (a context manager).
 
-    def __enter__(self):
-        try:
-            from threadpoolctl import threadpool_limits
-        except ImportError:  # pragma: no cover - threadpoolctl ships with scikit-learn/SMT
-            _logger.debug("threadpoolctl not installed; BLAS threads are not limited")
-            self._ctx = None
-            return self
-        self._ctx = threadpool_limits(limits=1)
-        self._ctx.__enter__()
-        return self
-
-    def __exit__(self, *args):
-        if self._ctx is not None:
-            self._ctx.__exit__(*args)
+    The pools are looked up once per process (a fresh ``threadpool_limits`` scans the loaded
+    libraries on every call, 5 ms -- as long as a prediction at 100 points).
+    """
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0].limit(limits=1)
 
 
 class KrigingSurrogate:
@@ -135,13 +127,76 @@ class KrigingSurrogate:
         self._y_std = np.where(y.std(axis=0) > 0, y.std(axis=0), 1.0)
         ys = (y - self._y_mean) / self._y_std
         self._models = []
-        with _OneThread():
+        with _one_thread():
             for j in range(y.shape[1]):
                 mdl = self._new_model()
                 mdl.set_training_values(u, ys[:, j])
                 mdl.train()
                 self._models.append(mdl)
         return self
+
+    def covariance(self, x):
+        """Return the posterior covariance of each response between the points `x`.
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Points.
+
+        Returns
+        -------
+        (n_resp, n, n) ndarray
+            Kriging covariance (the diagonal is the variance of :meth:`predict`), computed by
+            SMT's ``covariance_matrix`` from the fitted model.
+        """
+        if not self._models:
+            raise ValueError("The surrogate is not fitted; call `fit` first.")
+        from smt.surrogate_models.krg_based.krg_sampling import covariance_matrix
+
+        u = self.to_unit(np.atleast_2d(x))
+        with _one_thread():
+            cov = np.array([covariance_matrix(mdl, u) for mdl in self._models])
+        return cov * (self._y_std**2)[:, None, None]
+
+    def condition(self, x, x_given, y_given=None):
+        """Return the prediction at `x` once the values at `x_given` are also known.
+
+        With the hyperparameters kept, knowing ``y_given`` at ``x_given`` moves the mean by
+        ``c(x, g) C(g, g)^-1 (y_given - mean(g))`` and lowers the variance to the Schur
+        complement ``var(x) - c(x, g) C(g, g)^-1 c(g, x)``. With ``y_given`` the predicted
+        means (the kriging believer of a batch) the means do not move.
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Points to predict at.
+        x_given : (q, n_var) array_like
+            Points taken as known.
+        y_given : (q, n_resp) array_like, optional
+            Their values; default the predicted means.
+
+        Returns
+        -------
+        mean, std : (n, n_resp) ndarray
+            Conditioned mean and standard deviation of each response.
+        """
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        x_given = np.asarray(x_given, dtype=float).reshape(-1, self.n_var)
+        q = x_given.shape[0]
+        mean, _ = self.predict(x)
+        cov = self.covariance(np.vstack([x_given, x]))
+        var = np.diagonal(cov[:, q:, q:], axis1=1, axis2=2).copy()
+        if q:
+            cgg = cov[:, :q, :q]
+            cgg = cgg + 1e-12 * np.eye(q) * np.trace(cgg, axis1=1, axis2=2)[:, None, None] / q
+            cgx = cov[:, :q, q:]
+            solved = np.linalg.solve(cgg, cgx)
+            var -= np.einsum("rqn,rqn->rn", cgx, solved)
+            if y_given is not None:
+                shift = np.asarray(y_given, dtype=float).reshape(q, -1) - self.predict(
+                    x_given)[0]
+                mean = mean + np.einsum("rqn,qr->nr", solved, shift)
+        return mean, np.sqrt(np.maximum(var, 0.0)).T
 
     def predict(self, x):
         """Predict every response at `x`.
@@ -161,7 +216,7 @@ class KrigingSurrogate:
         u = self.to_unit(np.atleast_2d(x))
         mean = np.empty((u.shape[0], len(self._models)))
         var = np.empty_like(mean)
-        with _OneThread():
+        with _one_thread():
             for j, mdl in enumerate(self._models):
                 mean[:, j] = mdl.predict_values(u).ravel()
                 var[:, j] = mdl.predict_variances(u).ravel()

@@ -1,10 +1,11 @@
 """Kriging-based OpenMDAO driver with multi-objective infill (Sec. V.A, Fig. 18, seed paper).
 
-The driver samples the design space by Latin hypercube, fits one kriging model to the
+The driver samples the design space by Latin hypercube, fits one kriging model to each
 objective and to each constraint, and adds batches of points found by NSGA-II over (minimize
-the predicted objective, maximize the expected improvement), until an evaluation budget or a
-convergence criterion. Every evaluation is an ordinary OpenMDAO case: it goes through the
-driver's recorders with a success flag. Evaluations that raise
+the predicted objective, maximize the expected improvement) -- for two or three objectives
+(minimize the predicted objectives, maximize the expected hypervolume improvement) -- until an
+evaluation budget or a convergence criterion. Every evaluation is an ordinary OpenMDAO case:
+it goes through the driver's recorders with a success flag. Evaluations that raise
 :class:`openmdao.core.analysis_error.AnalysisError` or return NaN are recorded as failed,
 excluded from the models, and a ball around them is excluded from the infill search.
 
@@ -29,22 +30,24 @@ from openmdao.utils.record_util import create_local_meta
 
 from omffd.opt.driver_layout import DriverLayout
 from omffd.opt.driver_options import declare_driver_options
-from omffd.opt.infill import infill_search
+from omffd.opt.hypervolume_indicator import hypervolume
+from omffd.opt.infill_cycle import InfillCycle
 from omffd.opt.initial_samples import add_prior_samples, add_restart_samples, initial_design
 from omffd.opt.model_state import ModelState
 from omffd.opt.progress_bar import ProgressBar
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import SampleSet
 from omffd.opt.sobol import sobol_indices
-from omffd.opt.surrogate import KrigingSurrogate
 
 __all__ = ["SurrogateDriver"]
 
 _logger = logging.getLogger(__name__)
 
+_STATE_BUDGET = 256 * 2**20  # bytes of model-state copies kept for final_state="restore"
+
 
 class SurrogateDriver(Driver):
-    """Surrogate-based (kriging + EI) optimizer of one objective under constraints.
+    """Surrogate-based (kriging + EI/EHVI) optimizer of 1 to 3 objectives under constraints.
 
     Parameters
     ----------
@@ -54,15 +57,16 @@ class SurrogateDriver(Driver):
     Attributes
     ----------
     optimization_result : SurrogateResult or None
-        The result of the last ``run_driver``: best feasible design, all samples, last front.
+        The result of the last ``run_driver``: best feasible design or Pareto front, all
+        samples, last predicted front.
     """
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         for key in ("optimization", "inequality_constraints", "equality_constraints",
-                    "two_sided_constraints"):
+                    "two_sided_constraints", "multiple_objectives"):
             self.supports[key] = True
-        for key in ("multiple_objectives", "integer_design_vars", "linear_constraints",
+        for key in ("integer_design_vars", "linear_constraints",
                     "gradients", "simultaneous_derivatives", "active_set",
                     "distributed_design_vars"):
             self.supports[key] = False
@@ -114,31 +118,51 @@ class SurrogateDriver(Driver):
     def _add_evaluated(self, xs, cycle):
         f, c, ok = self._evaluate(xs)
         self._samples.add(xs, f, c, ok, "evaluated", cycle)
-        i = len(self._samples) - 1
-        if ok and self.options["final_state"] == "restore" and self._incumbent_index() == i:
-            self._best_state = (i, ModelState(self._problem().model))
+        if ok and self.options["final_state"] == "restore":
+            self._keep_state(len(self._samples) - 1)
         self._bar.update(1, self._postfix())
+
+    def _keep_state(self, i):
+        """Copy the model state of sample `i` if it is on the front; drop dominated copies.
+
+        One objective: one copy, of the best design. Several: a copy per Pareto design while
+        they fit in ``_STATE_BUDGET`` bytes, else only the compromise's.
+        """
+        front = set(self._samples.pareto(*self._feasible_args()).tolist())
+        self._states = {j: st for j, st in self._states.items() if j in front}
+        if i not in front:
+            return
+        state = ModelState(self._problem().model)
+        used = sum(st.nbytes for st in self._states.values()) + state.nbytes
+        if used > _STATE_BUDGET:
+            if self._incumbent_index() != i:
+                return
+            self._states = {}
+        self._states[i] = state
 
     def _violation(self):
         return self._samples.violation(self._lay.con_lower, self._lay.con_upper)
 
+    def _feasible_args(self):
+        return self._lay.con_lower, self._lay.con_upper, self.options["feasibility_tol"]
+
     def _incumbent_index(self):
-        """Index of the best sample: feasible by objective, else least violating; or None."""
-        s = self._samples
-        if not s.success.any():
-            return None
-        viol = self._violation()
-        feas = viol <= self.options["feasibility_tol"]
-        key = np.where(feas, s.f[:, 0], np.inf) if feas.any() else viol
-        return int(np.argmin(np.where(s.success, key, np.inf)))
+        return self._samples.incumbent(*self._feasible_args())
 
     def _best(self):
+        """Best feasible objective (one objective) or hypervolume (several), scaled."""
         s = self._samples
-        feas = self._violation() <= self.options["feasibility_tol"]
-        return float(s.f[feas, 0].min()) if feas.any() else np.inf
+        front = s.pareto(*self._feasible_args())
+        if self._lay.n_obj > 1:
+            return hypervolume(s.f[front], self._ref) if self._ref is not None else 0.0
+        return float(s.f[front[0], 0]) if front.size else np.inf
 
     def _postfix(self):
         best = self._best()
+        if self._lay.n_obj > 1:
+            n = self._samples.pareto(*self._feasible_args()).size
+            return f"HV={best:.6g}, {n} on the front" if self._ref is not None else (
+                f"{n} on the front")
         if not np.isfinite(best):
             return "no feasible design yet"
         value = float(self._lay.to_model("objective", best)[0])
@@ -165,9 +189,10 @@ class SurrogateDriver(Driver):
         self.iter_count = 0
         self._check_for_missing_objective()
         opts = self.options
-        self._lay = lay = DriverLayout(self, opts["equality_tol"], max_objectives=1)
+        self._lay = lay = DriverLayout(self, opts["equality_tol"], max_objectives=3)
+        self._ref = self._given_ref()
         self._samples = SampleSet(lay.n_var, lay.n_con, lay.n_obj)
-        self._best_state = None
+        self._states = {}  # sample index -> ModelState, for final_state="restore"
         if opts["prior_samples"] is not None:
             add_prior_samples(self._samples, lay, opts["prior_samples"], self.msginfo)
         if opts["restart_from"] is not None:
@@ -191,6 +216,25 @@ class SurrogateDriver(Driver):
             return "SUCCESS"
         return f"FAIL: {getattr(self, '_message', '') or 'the driver has not run'}"
 
+    def _given_ref(self):
+        ref, lay = self.options["ref_point"], self._lay
+        if ref is None:
+            return None
+        ref = np.asarray(ref, dtype=float).reshape(-1)
+        if lay.n_obj == 1 or ref.size != lay.n_obj or not np.all(np.isfinite(ref)):
+            raise ValueError(f"{self.msginfo}: `ref_point` must hold one finite value per "
+                             f"objective ({lay.n_obj}) of a run with 2 or 3 objectives, got "
+                             f"{self.options['ref_point']!r}.")
+        return lay.to_scaled("objective", ref)
+
+    def _initial_ref(self):
+        """Return a reference point from the samples: worst feasible value + 10 % of range."""
+        s = self._samples
+        use = s.feasible(*self._feasible_args())
+        use = use if use.any() else s.success
+        f = s.f[use]
+        return f.max(axis=0) + 0.1 * np.maximum(np.ptp(f, axis=0), 1e-12 * np.abs(f).max(0))
+
     def _iterate(self):
         """Run the initial design and the infill cycles; return what the result needs."""
         opts, lay = self.options, self._lay
@@ -207,6 +251,7 @@ class SurrogateDriver(Driver):
                 n_doe -= 1
         history, front, converged, n_conv, cycle, sur = [], None, False, 0, 0, None
         seed = 0 if opts["seed"] is None else opts["seed"]
+        infill = InfillCycle(lay, opts)
         while self._budget_used() < opts["max_evaluations"]:
             if opts["max_cycles"] is not None and cycle >= opts["max_cycles"]:
                 break
@@ -220,101 +265,89 @@ class SurrogateDriver(Driver):
                 for xs in pts[: opts["max_evaluations"] - self._budget_used()]:
                     self._add_evaluated(xs, cycle)
                 continue
-            sur, sur_c, f_min = self._fit()
-            viol = self._violation()
-            order = np.lexsort((np.where(s.success, s.f[:, 0], np.inf), viol))[:10]
-
-            def predict(x, sur=sur, sur_c=sur_c):
-                fm, fs = sur.predict(x)
-                if sur_c is None:
-                    return fm[:, 0], fs[:, 0], np.zeros((x.shape[0], 0)), np.zeros((x.shape[0], 0))
-                cm, cs = sur_c.predict(x)
-                return fm[:, 0], fs[:, 0], cm, cs
-
-            front = infill_search(
-                predict, lay.lower, lay.upper, f_min, s.x, opts["batch_size"],
-                con_lower=lay.con_lower, con_upper=lay.con_upper,
-                constraint_mode=opts["constraint_mode"], pof_min=opts["pof_min"],
-                x_failed=s.x[~s.success], failure_radius=opts["failure_radius"],
-                min_distance=opts["min_distance"], pop_size=opts["infill_pop_size"],
-                n_generations=opts["infill_generations"], seed=rng,
-                initial_population=s.x[order])
+            if lay.n_obj > 1 and self._ref is None:
+                self._ref = self._initial_ref()
+            front, sur = infill.run(s, rng, self._ref)
             batch = front.x[: opts["max_evaluations"] - self._budget_used()]
             if batch.shape[0] == 0:
                 _logger.info("%s: no new infill point found; stopping", self.msginfo)
                 break
             for xs in batch:
                 self._add_evaluated(xs, cycle)
-            best = self._best()
-            history.append({"cycle": cycle, "n_evaluations": self._budget_used(), "best": best,
-                            "max_ei": front.max_ei, "time": time.perf_counter() - t0})
-            _logger.info("%s cycle %d: %d/%d evaluations, best feasible %.6g, max EI %.3g "
-                         "(%.1f s)", self._label(), cycle, self._budget_used(),
-                         opts["max_evaluations"], best, front.max_ei, history[-1]["time"])
-            ok_f = s.f[s.success, 0]
-            scale = max(float(np.ptp(ok_f)), 1e-300)
+            history.append(self._log_cycle(cycle, front, time.perf_counter() - t0))
+            # converged: the largest EI (EHVI) is small against the range (volume) sampled
+            ok_f = s.f[s.success]
+            scale = max(float(np.prod(np.ptp(ok_f, axis=0))), 1e-300)
             n_conv = n_conv + 1 if front.max_ei < opts["ei_tol"] * scale else 0
             if n_conv >= opts["n_converged"]:
                 converged = True
                 break
         return history, front, converged, sur
 
-    def _fit(self):
-        s, lay = self._samples, self._lay
-        sur = self._fit_objective()
-        sur_c = None
-        if lay.n_con:
-            sur_c = self._new_surrogate().fit(s.x[s.success], s.c[s.success])
-        viol = self._violation()
-        feas = viol <= self.options["feasibility_tol"]
-        if feas.any():
-            f_min = float(s.f[feas, 0].min())
-        else:  # no feasible sample: the objective of the least violating one
-            f_min = float(s.f[np.argmin(viol), 0])
-        return sur, sur_c, f_min
-
-    def _new_surrogate(self):
-        opts, lay = self.options, self._lay
-        return KrigingSurrogate(lay.lower, lay.upper, model=opts["surrogate"],
-                                n_start=opts["n_start"], n_comp=opts["n_comp"],
-                                corr=opts["corr"], seed=opts["seed"])
-
-    def _fit_objective(self):
-        s = self._samples
-        return self._new_surrogate().fit(s.x[s.success], s.f[s.success])
+    def _log_cycle(self, cycle, front, elapsed):
+        opts, n = self.options, self._budget_used()
+        entry = {"cycle": cycle, "n_evaluations": n, "max_ei": front.max_ei, "time": elapsed}
+        if self._lay.n_obj == 1:
+            entry["best"] = self._best()
+            _logger.info("%s cycle %d: %d/%d evaluations, best feasible %.6g, max EI %.3g "
+                         "(%.1f s)", self._label(), cycle, n, opts["max_evaluations"],
+                         entry["best"], front.max_ei, elapsed)
+        else:
+            entry["hypervolume"] = self._best()
+            entry["n_pareto"] = int(self._samples.pareto(*self._feasible_args()).size)
+            _logger.info("%s cycle %d: %d/%d evaluations, hypervolume %.6g (%d on the front), "
+                         "max EHVI %.3g (%.1f s)", self._label(), cycle, n,
+                         opts["max_evaluations"], entry["hypervolume"], entry["n_pareto"],
+                         front.max_ei, elapsed)
+        return entry
 
     # ------------------------------------------------------------------ outcome
+    def _sobol(self, sur):
+        """Sobol indices of each objective model (of the last cycle; fitted if none ran)."""
+        s, opts, lay = self._samples, self.options, self._lay
+        if not opts["sobol_samples"] or s.success.sum() < 3:
+            return None
+        if sur is None:
+            sur = InfillCycle(lay, opts).new_surrogate().fit(s.x[s.success], s.f[s.success])
+        out = []
+        for j, name in enumerate(lay.obj_names):
+            sob = sobol_indices(lambda x, j=j: sur.predict(x)[0][:, j], lay.lower, lay.upper,
+                                n_base=opts["sobol_samples"], seed=opts["seed"],
+                                names=lay.variable_names())
+            _logger.info("%s significance of the design variables for %s (Sobol):\n%s",
+                         self._label(), name, sob.table())
+            out.append(sob)
+        return out[0] if lay.n_obj == 1 else out
+
     def _make_result(self, history, front, converged, n_evaluations, sur):
         s, opts, lay = self._samples, self.options, self._lay
-        sobol = None
-        if opts["sobol_samples"] and s.success.sum() >= 3:
-            # the model of the last cycle (all samples but its batch); fit only if none ran
-            sur = self._fit_objective() if sur is None else sur
-            sobol = sobol_indices(lambda x: sur.predict(x)[0][:, 0], lay.lower, lay.upper,
-                                  n_base=opts["sobol_samples"], seed=opts["seed"],
-                                  names=lay.variable_names())
-            _logger.info("%s significance of the design variables (Sobol):\n%s",
-                         self._label(), sobol.table())
+        sobol = self._sobol(sur)
         failed, message = self._outcome()
         message = f"{message} {self._finish_state()}"
+        one = lay.n_obj == 1
+        f_model = lay.to_model("objective", s.f)
         empty = np.zeros((0, lay.n_var))
         return SurrogateResult(
-            x=s.x.copy(), f=s.f[:, 0].copy(), c=s.c.copy(),
+            x=s.x.copy(), f=s.f[:, 0].copy() if one else s.f.copy(), c=s.c.copy(),
             x_model=lay.to_model("design_var", s.x),
-            f_model=lay.to_model("objective", s.f)[:, 0],
+            f_model=f_model[:, 0] if one else f_model,
             c_model=lay.to_model("constraint", s.c),
             violation=self._violation(), success=s.success.copy(),
             source=s.source.copy(), cycle=s.cycle.copy(),
             front_x=empty if front is None else front.front_x,
-            front_mean=np.zeros(0) if front is None else front.front_mean,
+            front_mean=(np.zeros((0,) if one else (0, lay.n_obj)) if front is None
+                        else front.front_mean),
             front_ei=np.zeros(0) if front is None else front.front_ei,
             desvar_slices=dict(lay.slices), history=history, sobol=sobol,
             converged=converged, n_evaluations=n_evaluations,
-            feasibility_tol=opts["feasibility_tol"], failed=failed, message=message)
+            feasibility_tol=opts["feasibility_tol"], failed=failed, message=message,
+            objective_names=list(lay.obj_names),
+            ref_point=None if self._ref is None else self._ref.copy(),
+            ref_point_model=None if self._ref is None else lay.to_model("objective", self._ref))
 
     def _outcome(self):
         """Return ``(failed, message)`` of the run."""
-        s, tol = self._samples, self.options["feasibility_tol"]
+        s, tol, lay = self._samples, self.options["feasibility_tol"], self._lay
         i = self._incumbent_index()
         if i is None:
             return True, (f"Every one of the {len(s)} samples failed (AnalysisError or "
@@ -324,17 +357,21 @@ class SurrogateDriver(Driver):
             return True, (f"No feasible design among {len(s)} samples: the least violating is "
                           f"sample {i} (total constraint violation {viol[i]:.3g}, scaled; "
                           f"feasibility_tol {tol:.3g}).")
-        f = float(self._lay.to_model("objective", s.f[i])[0])
-        return False, f"Best feasible design: sample {i}, {self._lay.obj_names[0]} = {f:.6g}."
+        f = lay.to_model("objective", s.f[i])
+        values = ", ".join(f"{n} = {v:.6g}" for n, v in zip(lay.obj_names, f))
+        if lay.n_obj == 1:
+            return False, f"Best feasible design: sample {i}, {values}."
+        n = s.pareto(*self._feasible_args()).size
+        return False, (f"{n} feasible designs on the Pareto front; the compromise (nearest "
+                       f"the ideal point) is sample {i}, {values}.")
 
     def _finish_state(self):
         """Leave the model at the best sample as ``final_state`` says; describe what holds."""
         mode, i = self.options["final_state"], self._incumbent_index()
         if mode == "last" or i is None:
             return "The model holds the values of the last evaluation."
-        kept = self._best_state
-        if mode == "restore" and kept is not None and kept[0] == i:
-            kept[1].restore(self._problem().model)
+        if mode == "restore" and i in self._states:
+            self._states[i].restore(self._problem().model)
             return f"The model holds the inputs and outputs of sample {i} (restored)."
         self._vectors["design_var"].set_data(self._samples.x[i].copy(), driver_scaling=True)
         self._set_design_vars(driver_scaling=True)
@@ -346,6 +383,6 @@ class SurrogateDriver(Driver):
                 return (f"The final run of the model at sample {i} raised an AnalysisError: "
                         "its outputs are not valid.")
             return f"The model was run once more at sample {i} (final_state='run')."
-        return (f"Sample {i} is a {self._samples.source[i]} sample: the design variables are "
-                "set to it, the other model values are those of the last evaluation (use "
-                "final_state='run' to run the model there).")
+        return (f"No copy of the model state of sample {i} ({self._samples.source[i]}) was "
+                "kept: the design variables are set to it, the other model values are those "
+                "of the last evaluation (use final_state='run' to run the model there).")

@@ -62,3 +62,21 @@ def test_probability_of_feasibility_matches_normal_cdf_one_and_two_sided():
 def test_negative_std_is_rejected():
     with pytest.raises(ValueError, match="`std` must be non-negative"):
         expected_improvement(0.0, -1.0, 0.0)
+
+
+def test_log_ei_is_finite_and_exact_over_the_whole_tail():
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 50
+    z = -np.logspace(0, 9, 20001)  # standardized improvements down to -1e9
+    got = log_expected_improvement(0.0, 1.0, z)
+    assert np.all(np.isfinite(got)) and np.all(np.diff(got) < 0)
+    for zi in (-1.5, -7.0, -40.0, -999.0, -1001.0, -3e4, -5.2e7, -1e9):
+        x = mpmath.mpf(zi)
+        ref = float(mpmath.log(x * mpmath.ncdf(x) + mpmath.npdf(x)))
+        assert log_expected_improvement(0.0, 1.0, zi) == pytest.approx(ref, rel=1e-14)
+
+
+def test_log_ei_broadcasts_an_array_of_thresholds_and_minus_inf_gives_minus_inf():
+    got = log_expected_improvement(np.zeros((3, 1)), 1.0, np.array([[-np.inf, 0.0, 1.0]]))
+    assert got.shape == (3, 3) and np.all(np.isneginf(got[:, 0]))
+    np.testing.assert_allclose(got[:, 1], np.log(norm.pdf(0.0)), rtol=1e-15)

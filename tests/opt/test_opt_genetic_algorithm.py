@@ -7,7 +7,7 @@ from hypothesis.extra.numpy import arrays
 from omffd.opt.analytic_problems import bnh, zdt1, zdt2, zdt3
 from omffd.opt.dominance import constraint_violation, crowding_distance, fast_non_dominated_sort
 from omffd.opt.genetic_algorithm import nsga2
-from omffd.opt.hypervolume import hypervolume_2d
+from omffd.opt.hypervolume_indicator import hypervolume_2d
 from omffd.opt.variation import polynomial_mutation, sbx_crossover
 
 PROBLEMS = {
@@ -114,21 +114,6 @@ def test_nsga2_front_of_bnh_is_feasible():
 def test_nsga2_rejects_bad_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
         nsga2(lambda x: x, **kwargs)
-
-
-def test_hypervolume_2d_of_a_staircase_ignores_dominated_and_outside_points():
-    f = np.array([[0.0, 1.0], [1.0, 0.0], [1.0, 1.0], [3.0, -1.0]])
-    assert hypervolume_2d(f, [2.0, 2.0]) == pytest.approx(3.0)
-    assert hypervolume_2d(np.zeros((0, 2)), [1.0, 1.0]) == 0.0
-
-
-def test_hypervolume_2d_agrees_with_monte_carlo():
-    rng = np.random.default_rng(1)
-    f = rng.random((15, 2))
-    ref = np.array([1.2, 1.1])
-    pts = rng.random((400_000, 2)) * ref
-    dominated = np.any(np.all(f[None, :, :] <= pts[:, None, :], axis=2), axis=1)
-    assert hypervolume_2d(f, ref) == pytest.approx(dominated.mean() * ref.prod(), rel=0.01)
 
 
 def _pymoo_hv(name, seed, n_gen):

@@ -74,3 +74,59 @@ def test_kriging_rejects_nan_training_data_and_predicting_unfitted():
         sur.predict([[0.5]])
     with pytest.raises(ValueError, match="must be finite"):
         sur.fit([[0.1], [0.5], [0.9]], [1.0, np.nan, 2.0])
+
+
+def _kriging_variance(theta, x_train, x, sigma2, nugget):
+    """Ordinary-kriging variance (constant trend) from scratch, squared exponential kernel."""
+    def corr(a, b):
+        return np.exp(-np.sum(theta * (a[:, None, :] - b[None, :, :]) ** 2, axis=2))
+
+    r_mat = corr(x_train, x_train) + nugget * np.eye(len(x_train))
+    r = corr(x_train, x)
+    ones = np.ones(len(x_train))
+    ri_r = np.linalg.solve(r_mat, r)
+    ri_1 = np.linalg.solve(r_mat, ones)
+    u = ones @ ri_r - 1.0
+    return sigma2 * (1.0 - np.sum(r * ri_r, axis=0) + u**2 / (ones @ ri_1))
+
+
+def test_covariance_diagonal_is_the_predicted_variance_and_conditioning_matches_a_direct_formula():
+    rng = np.random.default_rng(3)
+    lo, hi = np.array([0.0, -1.0]), np.array([2.0, 1.0])
+    x = lo + rng.random((8, 2)) * (hi - lo)
+    y = np.c_[np.sin(2 * x[:, 0]) + x[:, 1] ** 2, 10 * np.cos(x[:, 1])]
+    sur = KrigingSurrogate(lo, hi, seed=0).fit(x, y)
+    z = lo + rng.random((6, 2)) * (hi - lo)
+    cov = sur.covariance(z)
+    _, std = sur.predict(z)
+    assert cov.shape == (2, 6, 6)
+    # equal up to the round-off of 1 - r' R^-1 r (relative to the prior variance)
+    prior = sur._y_std[:, None] ** 2
+    np.testing.assert_allclose(np.diagonal(cov, axis1=1, axis2=2) / prior, std.T**2 / prior,
+                               rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(cov, np.swapaxes(cov, 1, 2), rtol=1e-12, atol=1e-15)
+    # the variance left after conditioning on z[0] equals the kriging variance of the model
+    # trained on x and z[0] with the same hyperparameters (SMT's normalized inputs)
+    mdl = sur._models[0]
+    u = (sur.to_unit(x) - mdl.X_offset) / mdl.X_scale
+    uz = (sur.to_unit(z) - mdl.X_offset) / mdl.X_scale
+    sigma2 = float(mdl.optimal_par["sigma2"][0]) * sur._y_std[0] ** 2
+    direct = _kriging_variance(mdl.optimal_theta, np.vstack([u, uz[:1]]), uz[1:], sigma2,
+                               sur.nugget)
+    schur = cov[0, 1:, 1:].diagonal() - cov[0, 1:, 0] ** 2 / cov[0, 0, 0]
+    # (to the round-off and the 1e-10 nugget, relative to the prior variance sigma2)
+    np.testing.assert_allclose(schur / sigma2, direct / sigma2, rtol=1e-6, atol=1e-9)
+    assert np.all(schur < cov[0, 1:, 1:].diagonal())
+
+
+def test_fits_and_predictions_run_with_one_blas_thread():
+    from threadpoolctl import ThreadpoolController, threadpool_info
+
+    from omffd.opt import surrogate
+
+    with ThreadpoolController().limit(limits=2):
+        with surrogate._one_thread():
+            inside = [i["num_threads"] for i in threadpool_info()]
+        outside = [i["num_threads"] for i in threadpool_info()]
+    assert inside and all(n == 1 for n in inside)
+    assert all(n == 2 for n in outside)

@@ -152,7 +152,7 @@ def test_driver_rejects_restart_file_that_is_also_its_recorder(tmp_path):
         again.run_driver()
 
 
-def test_driver_rejects_unbounded_design_variable_and_two_objectives():
+def test_driver_rejects_unbounded_design_variable_and_four_objectives():
     prob = om.Problem(reports=False)
     prob.model.add_subsystem("a", AnalyticComp(func=branin, n_var=2), promotes=["*"])
     prob.model.add_design_var("x", lower=[-5, 0])
@@ -163,13 +163,14 @@ def test_driver_rejects_unbounded_design_variable_and_two_objectives():
         prob.run_driver()
     prob = om.Problem(reports=False)
     prob.model.add_subsystem("a", AnalyticComp(func=branin, n_var=2), promotes=["*"])
-    prob.model.add_subsystem("b", om.ExecComp("h = 2 * f"), promotes=["*"])
+    prob.model.add_subsystem("b", om.ExecComp(["h1 = 2 * f", "h2 = 3 * f", "h3 = -f"]),
+                             promotes=["*"])
     prob.model.add_design_var("x", lower=[-5, 0], upper=[10, 15])
-    prob.model.add_objective("f")
-    prob.model.add_objective("h")
+    for name in ("f", "h1", "h2", "h3"):
+        prob.model.add_objective(name)
     prob.driver = SurrogateDriver()
     prob.setup()
-    with pytest.raises(ValueError, match="SurrogateDriver: needs exactly one objective, got 2"):
+    with pytest.raises(ValueError, match="SurrogateDriver: needs 1 to 3 objectives, got 4"):
         prob.run_driver()
 
 
@@ -395,7 +396,7 @@ def test_best_restarted_sample_sets_the_design_variables_and_says_what_holds(tmp
     i = res.best_index
     assert comp.n_runs == 0 and res.source[i] == "restart" and res.best_f == best_first
     np.testing.assert_allclose(prob.get_val("x"), res.x_model[i], rtol=1e-15)
-    assert f"Sample {i} is a restart sample: the design variables are set" in res.message
+    assert f"No copy of the model state of sample {i} (restart) was kept" in res.message
     assert "final_state='run'" in res.message
     prob, comp = _counted_problem(tmp_path / "r3.sql", n_initial=12, max_evaluations=12, seed=2,
                                   restart_from=str(tmp_path / "r1.sql"), final_state="run")

@@ -1,0 +1,127 @@
+"""One infill cycle of the surrogate driver: fit the kriging models, choose the next batch.
+
+:class:`InfillCycle` holds what does not change during a run (the layout of the design space
+and the driver's options) and turns the current samples into kriging models -- one per
+objective and one per scalar constraint, fitted on the successful samples -- and a batch of
+new points: by :func:`omffd.opt.infill.infill_search` (predicted objective and EI, Sec. V.A of
+the seed paper) for one objective, by :func:`omffd.opt.pareto_infill.pareto_infill_search`
+(predicted objectives and EHVI) for two or three. Batch points after the first are chosen by
+the kriging believer (option ``batch_method``).
+"""
+
+import numpy as np
+
+from omffd.opt.infill import infill_search
+from omffd.opt.pareto_infill import pareto_infill_search
+from omffd.opt.surrogate import KrigingSurrogate
+
+__all__ = ["InfillCycle"]
+
+
+class InfillCycle:
+    """Fit the models to the samples and choose the next batch.
+
+    Parameters
+    ----------
+    layout : DriverLayout
+        Bounds and constraint intervals (scaled).
+    options : OptionsDictionary
+        The driver's options.
+    """
+
+    def __init__(self, layout, options):
+        self.layout, self.options = layout, options
+
+    def new_surrogate(self):
+        """Return an unfitted :class:`~omffd.opt.surrogate.KrigingSurrogate` of the options."""
+        opts, lay = self.options, self.layout
+        return KrigingSurrogate(lay.lower, lay.upper, model=opts["surrogate"],
+                                n_start=opts["n_start"], n_comp=opts["n_comp"],
+                                corr=opts["corr"], seed=opts["seed"])
+
+    def run(self, samples, rng, ref=None):
+        """Fit the models and search the next batch.
+
+        Parameters
+        ----------
+        samples : SampleSet
+            All samples so far (scaled), at least 3 of them successful.
+        rng : numpy.random.Generator
+            Random generator of the search.
+        ref : (n_obj,) ndarray, optional
+            Reference point (scaled) of the hypervolume, for several objectives.
+
+        Returns
+        -------
+        front : InfillResult or ParetoInfillResult
+            The batch (``front.x``) and the front of the search.
+        surrogate : KrigingSurrogate
+            The objective model(s) of this cycle.
+        """
+        s, lay, opts = samples, self.layout, self.options
+        ok = s.success
+        sur = self.new_surrogate().fit(s.x[ok], s.f[ok])
+        sur_c = self.new_surrogate().fit(s.x[ok], s.c[ok]) if lay.n_con else None
+        empty = np.zeros((0, 0))
+
+        def predict(x):
+            fm, fs = sur.predict(x)
+            if sur_c is None:
+                return fm, fs, empty.reshape(x.shape[0], 0), empty.reshape(x.shape[0], 0)
+            return (fm, fs, *sur_c.predict(x))
+
+        viol = s.violation(lay.con_lower, lay.con_upper)
+        feas = viol <= opts["feasibility_tol"]
+        kwargs = dict(con_lower=lay.con_lower, con_upper=lay.con_upper,
+                      constraint_mode=opts["constraint_mode"], pof_min=opts["pof_min"],
+                      x_failed=s.x[~ok], failure_radius=opts["failure_radius"],
+                      min_distance=opts["min_distance"], pop_size=opts["infill_pop_size"],
+                      n_generations=opts["infill_generations"], seed=rng,
+                      believe=self._believer(predict, sur, sur_c))
+        if lay.n_obj == 1:
+            f = s.f[:, 0]
+            f_min = float(f[feas].min()) if feas.any() else float(f[np.argmin(viol)])
+            order = np.lexsort((np.where(ok, f, np.inf), viol))[:10]
+
+            def predict_one(x):
+                fm, fs, cm, cs = predict(x)
+                return fm[:, 0], fs[:, 0], cm, cs
+
+            if kwargs["believe"] is not None:
+                believe = kwargs["believe"]
+                kwargs["believe"] = lambda xb: _first_column(believe(xb))
+            front = infill_search(predict_one, lay.lower, lay.upper, f_min, s.x,
+                                  opts["batch_size"], initial_population=s.x[order],
+                                  believer_std_ratio=opts["believer_std_ratio"], **kwargs)
+            return front, sur
+        pareto = s.pareto(lay.con_lower, lay.con_upper, opts["feasibility_tol"])
+        seeds = pareto if pareto.size else np.argsort(viol)[:10]
+        front = pareto_infill_search(predict, lay.lower, lay.upper, s.f[pareto], ref, s.x,
+                                     opts["batch_size"], initial_population=s.x[seeds],
+                                     **kwargs)
+        return front, sur
+
+    def _believer(self, predict, sur, sur_c):
+        """Return ``believe(x_batch) -> predict_b`` (kriging believer), or None ('front')."""
+        opts = self.options
+        if opts["batch_method"] != "believer" or opts["batch_size"] == 1:
+            return None
+        pof = opts["constraint_mode"] == "pof" and sur_c is not None
+
+        def believe(xb):
+            def predict_b(x):
+                fm, _, cm, cs = predict(x)
+                cs = sur_c.condition(x, xb)[1] if pof else cs
+                return fm, sur.condition(x, xb)[1], cm, cs
+
+            return predict_b
+
+        return believe
+
+
+def _first_column(predict_b):
+    def predict_one(x):
+        fm, fs, cm, cs = predict_b(x)
+        return fm[:, 0], fs[:, 0], cm, cs
+
+    return predict_one
