@@ -4,8 +4,10 @@ New sample points are found by a multi-objective search over the kriging models:
 minimizes the predicted objective and maximizes the expected improvement (EI) at once, with the
 constraints taken from the kriging predictions of the constraints. Minimizing the prediction
 drives the search towards the promising regions where the steep, narrow peaks of EI are, which
-a single-objective EI maximization finds hard to locate. A batch of ``k`` points is then taken
-spread along the resulting Pareto front, away from the existing samples.
+a single-objective EI maximization finds hard to locate. The first point of a batch is the
+front's point of least predicted objective; the others are chosen by the kriging believer
+(each has the least predicted objective among the points whose uncertainty the batch does not
+already resolve) or, without a believer, spread along the front; none duplicates a sample.
 """
 
 from dataclasses import dataclass

@@ -18,10 +18,14 @@ _CONTROLLER = []
 def _one_thread():
     """Limit the BLAS/OpenMP thread pools to one thread (a context manager).
 
-    The pools are looked up once per process (a fresh ``threadpool_limits`` scans the loaded
-    libraries on every call, 5 ms -- as long as a prediction at 100 points).
+    The pools are looked up once per process, after SMT (and through it SciPy's BLAS and the
+    OpenMP runtime) is loaded: a fresh ``threadpool_limits`` scans the loaded libraries on
+    every call, 5 ms -- as long as a prediction at 100 points.
     """
     if not _CONTROLLER:
+        import smt.surrogate_models  # noqa: F401 - loads the libraries to be limited
+        import smt.surrogate_models.krg_based.krg_sampling  # noqa: F401
+
         _CONTROLLER.append(ThreadpoolController())
     return _CONTROLLER[0].limit(limits=1)
 

@@ -1,4 +1,8 @@
-"""Comparison with SMT's EGO and the cycle-time budget (all slow: run with ``-m slow``)."""
+"""Comparisons and budgets: SMT's EGO, batch 4 against batch 1, Pareto fronts, cycle times.
+
+The full comparisons are slow (run with ``-m slow``); each has a quick version in the default
+suite.
+"""
 
 import time
 
@@ -8,8 +12,20 @@ import pytest
 from smt.sampling_methods import LHS
 
 from omffd.opt.analytic_comp import AnalyticComp
-from omffd.opt.analytic_problems import branin, branin_constraint, hartmann6
+from omffd.opt.analytic_problems import (
+    bnh,
+    branin,
+    branin_constraint,
+    hartmann3,
+    hartmann6,
+    log_goldstein_price,
+    six_hump_camel,
+    zdt1,
+)
+from omffd.opt.hypervolume_indicator import hypervolume
 from omffd.opt.infill import infill_search
+from omffd.opt.infill_cycle import InfillCycle
+from omffd.opt.sample_set import SampleSet
 from omffd.opt.surrogate import KrigingSurrogate
 from omffd.opt.surrogate_driver import SurrogateDriver
 
@@ -108,3 +124,127 @@ def test_one_cycle_for_17_variables_and_161_samples_takes_at_most_20_seconds():
     elapsed = time.perf_counter() - t0
     assert res.x.shape == (4, d)
     assert elapsed <= 20.0
+
+
+# ---------------------------------------------------------------- batch 4 against batch 1
+BATCH_PROBLEMS = {
+    # name: function, lower, upper, initial design, budget (bench_opt_batch.py)
+    "branin": (branin, [-5.0, 0.0], [10.0, 15.0], 10, 30),
+    "six_hump_camel": (six_hump_camel, [-3.0, -2.0], [3.0, 2.0], 10, 30),
+    "log_goldstein_price": (log_goldstein_price, [-2.0, -2.0], [2.0, 2.0], 10, 30),
+    "hartmann3": (hartmann3, [0.0] * 3, [1.0] * 3, 15, 45),
+    "hartmann6": (hartmann6, [0.0] * 6, [1.0] * 6, 30, 70),
+}
+
+
+def _batch_best(name, seed, batch_size, **options):
+    func, lo, hi, n_doe, budget = BATCH_PROBLEMS[name]
+    budget = options.pop("budget", budget)
+    xdoe = LHS(xlimits=np.c_[lo, hi], criterion="ese", seed=seed)(n_doe)
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("a", AnalyticComp(func=func, n_var=len(lo)), promotes=["*"])
+    prob.model.add_design_var("x", lower=lo, upper=hi)
+    prob.model.add_objective("f")
+    prob.driver = SurrogateDriver(initial_cases=[{"x": x} for x in xdoe],
+                                  max_evaluations=budget, batch_size=batch_size, seed=seed,
+                                  sobol_samples=0, progress=False, **options)
+    prob.setup()
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    return float(res.f_model[res.success].min())
+
+
+def test_batch_of_four_matches_batch_of_one_on_six_hump_camel_quick():
+    quick = dict(infill_pop_size=50, infill_generations=40, budget=22)
+    one = _batch_best("six_hump_camel", 0, 1, **quick)
+    four = _batch_best("six_hump_camel", 0, 4, **quick)
+    assert four <= one + 0.05
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(BATCH_PROBLEMS))
+def test_batch_of_four_median_is_within_0_05_of_batch_of_one_5_seeds(name):
+    one = np.median([_batch_best(name, seed, 1) for seed in range(5)])
+    four = np.median([_batch_best(name, seed, 4) for seed in range(5)])
+    assert four <= one + 0.05
+
+
+# ---------------------------------------------------------------- Pareto fronts
+def _two_objectives(func, n_var, n_con):
+    class Comp(om.ExplicitComponent):
+        def setup(self):
+            self.add_input("x", np.zeros(n_var))
+            self.add_output("f1", 0.0)
+            self.add_output("f2", 0.0)
+            if n_con:
+                self.add_output("g", np.zeros(n_con))
+
+        def compute(self, inputs, outputs):
+            out = func(inputs["x"][None])
+            f, g = out if isinstance(out, tuple) else (out, None)
+            outputs["f1"], outputs["f2"] = f[0]
+            if g is not None:
+                outputs["g"] = g[0]
+
+    return Comp()
+
+
+PARETO_PROBLEMS = {
+    # name: function, n_var, lower, upper, n_con, reference point, goal (bench_opt_pareto.py)
+    "zdt1": (zdt1, 6, 0.0, 1.0, 0, [1.1, 1.1], 0.828),
+    "bnh": (bnh, 2, [0.0, 0.0], [5.0, 3.0], 2, [140.0, 55.0], 5900.0),
+}
+
+
+def _pareto_hypervolume(name, seed, n_initial=20, budget=100, **options):
+    func, n_var, lo, hi, n_con, ref, _ = PARETO_PROBLEMS[name]
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("a", _two_objectives(func, n_var, n_con), promotes=["*"])
+    prob.model.add_design_var("x", lower=lo, upper=hi)
+    prob.model.add_objective("f1")
+    prob.model.add_objective("f2")
+    if n_con:
+        prob.model.add_constraint("g", upper=0.0)
+    prob.driver = SurrogateDriver(n_initial=n_initial, max_evaluations=budget, batch_size=4,
+                                  seed=seed, sobol_samples=0, progress=False, ref_point=ref,
+                                  **options)
+    prob.setup()
+    prob.run_driver()
+    return hypervolume(prob.driver.optimization_result.pareto_f, ref)
+
+
+@pytest.mark.parametrize("name, bound", [("zdt1", 0.80), ("bnh", 5700.0)])
+def test_pareto_front_in_40_evaluations_quick(name, bound):
+    # the goals are for 100 evaluations and 5 seeds (slow test below); this is one seed of 40
+    hv = _pareto_hypervolume(name, 0, budget=40, infill_pop_size=60, infill_generations=50)
+    assert hv >= bound
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(PARETO_PROBLEMS))
+def test_pareto_front_median_hypervolume_of_5_seeds_meets_the_goal(name):
+    hv = [_pareto_hypervolume(name, seed) for seed in range(5)]
+    assert np.median(hv) >= PARETO_PROBLEMS[name][6]
+
+
+@pytest.mark.slow
+def test_one_cycle_with_2_objectives_2_constraints_17_variables_161_samples_within_30_s():
+    d, n = 17, 161
+    x = LHS(xlimits=np.c_[np.zeros(d), np.ones(d)], criterion="ese", seed=0)(n)
+    f = np.c_[np.sum((x - 0.3) ** 2, axis=1), np.sum((x - 0.7) ** 2, axis=1)]
+    c = np.c_[0.5 - x[:, :4].mean(axis=1), x[:, 4:8].mean(axis=1) - 0.8]
+    samples = SampleSet(d, 2, 2)
+    for xi, fi, ci in zip(x, f, c):
+        samples.add(xi, fi, ci, True, "evaluated", 0)
+    from types import SimpleNamespace
+
+    layout = SimpleNamespace(lower=np.zeros(d), upper=np.ones(d), n_var=d, n_obj=2, n_con=2,
+                             con_lower=np.full(2, -np.inf), con_upper=np.zeros(2))
+    options = SurrogateDriver(seed=0).options
+    ok = np.all(c <= 0, axis=1)
+    t0 = time.perf_counter()
+    front, _ = InfillCycle(layout, options).run(samples, np.random.default_rng(0),
+                                                f[ok].max(0) + 0.1 * np.ptp(f[ok], axis=0))
+    elapsed = time.perf_counter() - t0
+    assert front.x.shape == (4, d)
+    assert elapsed <= 30.0

@@ -124,9 +124,11 @@ def test_fits_and_predictions_run_with_one_blas_thread():
 
     from omffd.opt import surrogate
 
+    x = np.linspace(0.0, 1.0, 6)[:, None]
+    KrigingSurrogate([0.0], [1.0], seed=0).fit(x, x[:, 0] ** 2)  # SMT loaded, as in a run
     with ThreadpoolController().limit(limits=2):
         with surrogate._one_thread():
-            inside = [i["num_threads"] for i in threadpool_info()]
-        outside = [i["num_threads"] for i in threadpool_info()]
-    assert inside and all(n == 1 for n in inside)
-    assert all(n == 2 for n in outside)
+            inside = {i["filepath"]: i["num_threads"] for i in threadpool_info()}
+        outside = {i["filepath"]: i["num_threads"] for i in threadpool_info()}
+    assert len(inside) >= 2 and set(inside.values()) == {1}  # numpy's and scipy's BLAS, OpenMP
+    assert set(outside.values()) == {2}

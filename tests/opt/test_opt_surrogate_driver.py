@@ -375,7 +375,8 @@ def test_final_state_run_evaluates_once_more_unrecorded_and_last_leaves_the_last
     _assert_model_at(prob, res, res.best_index)
     assert comp.n_runs == 19 and len(_driver_cases(tmp_path / "run.sql")) == 18
     assert res.n_evaluations == 18 and "run once more" in res.message
-    prob, comp = _counted_problem(n_initial=10, max_evaluations=18, seed=1, final_state="last")
+    prob, comp = _counted_problem(n_initial=10, max_evaluations=18, seed=1, final_state="last",
+                                  batch_method="front")
     prob.run_driver()
     res = prob.driver.optimization_result
     assert res.best_index != len(res.f) - 1
