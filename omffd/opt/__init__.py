@@ -14,9 +14,9 @@ function, whatever was imported before (its module is :mod:`omffd.opt.genetic_al
   :func:`~omffd.opt.hypervolume_indicator.hypervolume` (exact, 2 and 3 objectives).
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
-_LAZY = {
+__all__, __getattr__, __dir__ = lazy_namespace(__name__, {
     "AnalyticComp": "omffd.opt.analytic_comp",
     "HierarchicalOptimization": "omffd.opt.hierarchical",
     "HierarchicalResult": "omffd.opt.hierarchical_result",
@@ -51,18 +51,4 @@ _LAZY = {
     "sbx_crossover": "omffd.opt.variation",
     "select_by_significance": "omffd.opt.hierarchical",
     "sobol_indices": "omffd.opt.sobol",
-}
-
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import the public names on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.opt' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names."""
-    return __all__
+})

@@ -1,13 +1,8 @@
+"""omffd.opt's own names (the package rule itself is tests/test_package.py)."""
+
 import importlib
-import pkgutil
 
 import omffd.opt
-
-
-def test_public_names_never_equal_a_submodule_name():
-    submodules = {m.name for m in pkgutil.iter_modules(omffd.opt.__path__)}
-    assert not submodules & set(omffd.opt.__all__)
-    assert "genetic_algorithm" in submodules and "acquisition" in submodules
 
 
 def test_nsga2_and_expected_improvement_are_functions_even_after_their_modules_are_imported():
@@ -21,9 +16,7 @@ def test_nsga2_and_expected_improvement_are_functions_even_after_their_modules_a
     assert omffd.opt.expected_improvement is ei_function
 
 
-def test_every_public_name_resolves_lazily_and_is_listed():
-    for name in omffd.opt.__all__:
-        obj = getattr(omffd.opt, name)
-        assert getattr(obj, "__name__", name) == name
-    assert dir(omffd.opt) == omffd.opt.__all__
-    assert {"SurrogateDriver", "SurrogateResult", "nsga2", "NSGA2Result"} <= set(dir(omffd.opt))
+def test_the_driver_the_front_tools_and_submodules_are_reachable_from_the_package():
+    assert {"SurrogateDriver", "SurrogateResult", "hypervolume", "pareto_infill_search",
+            "expected_hypervolume_improvement", "nsga2", "NSGA2Result"} <= set(dir(omffd.opt))
+    assert omffd.opt.hypervolume_indicator.hypervolume is omffd.opt.hypervolume
