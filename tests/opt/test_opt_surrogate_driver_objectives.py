@@ -185,3 +185,16 @@ def test_hierarchical_levels_map_every_objective_and_share_the_reference_point()
     assert res.best_level == 1
     with pytest.raises(ValueError, match="`best_f` is for one objective"):
         res.best_f
+
+
+def test_probability_of_feasibility_mode_and_the_progress_bar_show_the_hypervolume(capsys):
+    prob, _ = _bnh_problem(n_initial=10, max_evaluations=14, seed=3, constraint_mode="pof",
+                           pof_min=0.2, progress="always", progress_label="pareto")
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    err = capsys.readouterr().err
+    hv = res.history[-1]["hypervolume"]
+    assert "pareto" in err and "14/14" in err
+    assert f"HV={hv:.6g}, {res.pareto_index.size} on the front" in err
+    assert not res.failed and res.pareto_index.size >= 2
+    assert np.all(res.feasible[res.pareto_index])
