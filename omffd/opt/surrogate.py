@@ -20,7 +20,8 @@ def _one_thread():
 
     The pools are looked up once per process, after SMT (and through it SciPy's BLAS and the
     OpenMP runtime) is loaded: a fresh ``threadpool_limits`` scans the loaded libraries on
-    every call, 5 ms -- as long as a prediction at 100 points.
+    every call, 5 ms -- as long as a prediction at 100 points. Libraries loaded later by other
+    packages are not SMT's and are left alone.
     """
     if not _CONTROLLER:
         import smt.surrogate_models  # noqa: F401 - loads the libraries to be limited

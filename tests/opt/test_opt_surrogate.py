@@ -130,5 +130,8 @@ def test_fits_and_predictions_run_with_one_blas_thread():
         with surrogate._one_thread():
             inside = {i["filepath"]: i["num_threads"] for i in threadpool_info()}
         outside = {i["filepath"]: i["num_threads"] for i in threadpool_info()}
-    assert len(inside) >= 2 and set(inside.values()) == {1}  # numpy's and scipy's BLAS, OpenMP
-    assert set(outside.values()) == {2}
+    # the libraries SMT computes with: numpy's and SciPy's BLAS (libraries another package
+    # loads later, e.g. a system BLAS, are not SMT's and are not limited)
+    mine = [p for p in inside if "numpy" in p or "scipy" in p]
+    assert len(mine) >= 2 and all(inside[p] == 1 for p in mine)
+    assert all(outside[p] == 2 for p in mine)
