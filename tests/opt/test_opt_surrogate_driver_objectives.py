@@ -198,3 +198,17 @@ def test_probability_of_feasibility_mode_and_the_progress_bar_show_the_hypervolu
     assert f"HV={hv:.6g}, {res.pareto_index.size} on the front" in err
     assert not res.failed and res.pareto_index.size >= 2
     assert np.all(res.feasible[res.pareto_index])
+
+
+def test_pareto_design_and_hypervolume_reject_what_they_cannot_answer():
+    prob, _ = _bnh_problem(n_initial=8, max_evaluations=8, seed=0)
+    prob.run_driver()
+    res = prob.driver.optimization_result
+    n = res.pareto_index.size
+    np.testing.assert_array_equal(res.pareto_design(-1)["x"],
+                                  res.x_model[res.pareto_index[-1]])
+    with pytest.raises(IndexError, match=f"`i` must index the {n} Pareto designs, got {n}"):
+        res.pareto_design(n)
+    res.ref_point = None
+    with pytest.raises(ValueError, match="This result has no reference point; pass `ref`"):
+        res.hypervolume()
