@@ -111,8 +111,8 @@ class InfillCycle:
         def believe(xb):
             def predict_b(x):
                 fm, _, cm, cs = predict(x)
-                cs = sur_c.condition(x, xb)[1] if pof else cs
-                return fm, sur.condition(x, xb)[1], cm, cs
+                cs = sur_c.conditioned_std(x, xb) if pof else cs
+                return fm, sur.conditioned_std(x, xb), cm, cs
 
             return predict_b
 

@@ -163,6 +163,42 @@ class KrigingSurrogate:
             cov = np.array([covariance_matrix(mdl, u) for mdl in self._models])
         return cov * (self._y_std**2)[:, None, None]
 
+    def _conditioned(self, x, x_given):
+        """Return the variance at `x` given `x_given`, and ``C(g, g)^-1 c(g, x)``."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        x_given = np.asarray(x_given, dtype=float).reshape(-1, self.n_var)
+        q = x_given.shape[0]
+        cov = self.covariance(np.vstack([x_given, x]))
+        var = np.diagonal(cov[:, q:, q:], axis1=1, axis2=2).copy()
+        solved = None
+        if q:
+            cgg = cov[:, :q, :q]
+            cgg = cgg + 1e-12 * np.eye(q) * np.trace(cgg, axis1=1, axis2=2)[:, None, None] / q
+            cgx = cov[:, :q, q:]
+            solved = np.linalg.solve(cgg, cgx)
+            var -= np.einsum("rqn,rqn->rn", cgx, solved)
+        return var, solved
+
+    def conditioned_std(self, x, x_given):
+        """Return the standard deviations at `x` once the points `x_given` are also known.
+
+        The kriging believer: see :meth:`condition` (the means do not move).
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Points to predict at.
+        x_given : (q, n_var) array_like
+            Points taken as known.
+
+        Returns
+        -------
+        (n, n_resp) ndarray
+            Conditioned standard deviation of each response.
+        """
+        var, _ = self._conditioned(x, x_given)
+        return np.sqrt(np.maximum(var, 0.0)).T
+
     def condition(self, x, x_given, y_given=None):
         """Return the prediction at `x` once the values at `x_given` are also known.
 
@@ -187,20 +223,12 @@ class KrigingSurrogate:
         """
         x = np.atleast_2d(np.asarray(x, dtype=float))
         x_given = np.asarray(x_given, dtype=float).reshape(-1, self.n_var)
-        q = x_given.shape[0]
         mean, _ = self.predict(x)
-        cov = self.covariance(np.vstack([x_given, x]))
-        var = np.diagonal(cov[:, q:, q:], axis1=1, axis2=2).copy()
-        if q:
-            cgg = cov[:, :q, :q]
-            cgg = cgg + 1e-12 * np.eye(q) * np.trace(cgg, axis1=1, axis2=2)[:, None, None] / q
-            cgx = cov[:, :q, q:]
-            solved = np.linalg.solve(cgg, cgx)
-            var -= np.einsum("rqn,rqn->rn", cgx, solved)
-            if y_given is not None:
-                shift = np.asarray(y_given, dtype=float).reshape(q, -1) - self.predict(
-                    x_given)[0]
-                mean = mean + np.einsum("rqn,qr->nr", solved, shift)
+        var, solved = self._conditioned(x, x_given)
+        if solved is not None and y_given is not None:
+            shift = np.asarray(y_given, dtype=float).reshape(x_given.shape[0], -1) - (
+                self.predict(x_given)[0])
+            mean = mean + np.einsum("rqn,qr->nr", solved, shift)
         return mean, np.sqrt(np.maximum(var, 0.0)).T
 
     def predict(self, x):
