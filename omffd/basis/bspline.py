@@ -6,6 +6,9 @@ over the degree only, never over points.
 
 import numpy as np
 
+from omffd._messages import plain
+from omffd._properties import FixedOptions, read_only
+
 __all__ = ["BSplineBasis", "open_uniform_knots", "greville_abscissae"]
 
 
@@ -61,16 +64,16 @@ def greville_abscissae(knots, degree):
 
 def _check_counts(n_ctrl, degree):
     if int(degree) != degree or degree < 1:
-        raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+        raise ValueError(f"degree must be an integer >= 1, got {plain(degree)}")
     if int(n_ctrl) != n_ctrl or n_ctrl < degree + 1:
         raise ValueError(
             f"a degree-{int(degree)} B-spline needs at least {int(degree) + 1} control points "
-            f"per direction, got {n_ctrl!r}"
+            f"per direction, got {plain(n_ctrl)}"
         )
     return int(n_ctrl), int(degree)
 
 
-class BSplineBasis:
+class BSplineBasis(FixedOptions):
     """The ``n`` B-spline basis functions of one parametric direction on [0, 1].
 
     Parameters
@@ -98,11 +101,16 @@ class BSplineBasis:
     array([1., 1., 1.])
     """
 
-    kind = "bspline"
+    kind = property(lambda self: "bspline", doc="str: ``\"bspline\"``.")
+    n = read_only("_n", "int: Number of basis functions (control points per direction).")
+    degree = read_only("_degree", "int: Polynomial degree ``p``.")
+    knots = read_only("_knots", "(n + p + 1,) ndarray: The knot vector (read-only).")
+    breakpoints = read_only("_breakpoints",
+                            "ndarray: The distinct knots in [0, 1], span ends (read-only).")
 
     def __init__(self, n_ctrl, degree, knots=None):
-        self.n, self.degree = _check_counts(n_ctrl, degree)
-        p, n = self.degree, self.n
+        self._n, self._degree = _check_counts(n_ctrl, degree)
+        p, n = self._degree, self._n
         if knots is None:
             knots = open_uniform_knots(n, p)
         else:
@@ -120,7 +128,7 @@ class BSplineBasis:
             if knots[p] != 0.0 or knots[n] != 1.0:
                 raise ValueError(
                     f"knots[degree] must be 0 and knots[n_ctrl] must be 1 (the parametric "
-                    f"domain is [0, 1]), got {knots[p]!r} and {knots[n]!r}"
+                    f"domain is [0, 1]), got {plain(knots[p])} and {plain(knots[n])}"
                 )
             _, counts = np.unique(knots[p : n + 1], return_counts=True)
             if counts.size > 2 and counts[1:-1].max() > p:
@@ -132,9 +140,8 @@ class BSplineBasis:
                 raise ValueError(f"the end knots 0 and 1 may repeat at most degree + 1 = "
                                  f"{p + 1} times")
         knots.setflags(write=False)
-        self.knots = knots
-        self.breakpoints = np.unique(knots[p : n + 1])
-        self.breakpoints.setflags(write=False)
+        self._knots = knots
+        self._breakpoints = np.unique(knots[p : n + 1])
         coef, self._lo, self._width = self._span_polynomials()
         # contiguous (span, function) tables per power of tau, for fast gathers
         self._coef_by_power = np.ascontiguousarray(coef.transpose(2, 0, 1))
@@ -142,6 +149,9 @@ class BSplineBasis:
         self._dcoef_by_power = np.ascontiguousarray(
             (k * self._coef_by_power[1:]) / self._width[None, :, None]
         )
+        for table in (self._breakpoints, self._lo, self._width, self._coef_by_power,
+                      self._dcoef_by_power):
+            table.setflags(write=False)
 
     def span_tables(self):
         """Power-basis coefficients of the nonzero functions on each knot span.

@@ -37,11 +37,11 @@ def build_space(case):
     """
     if case.space_kind.startswith("rbf"):
         rbf = case.values["rbf"]
-        kw = dict(polynomial=rbf["polynomial"], value=rbf["value"])
+        kw = dict(polynomial=rbf["polynomial"])
         if rbf["radius"] is not None:
             kw["radius"] = rbf["radius"]
         else:
-            kw["support"] = rbf["support"]
+            kw.update(support=rbf["support"], value=rbf["value"])
         return _library(case, "[rbf]", lambda: RBFSpace(case.space_points, **kw))
     lat = case.values["lattice"]
     damping = None
@@ -120,7 +120,7 @@ def build_manipulation(case, space, mesh, points):
     if outside.size:
         j = int(outside[0])
         where = "the lattice" if isinstance(space, Lattice) else "the support of every centre"
-        raise ValueError(f"{case.source}: [pilots][{j}] point: {render(list(pilots[j]))} lies "
+        raise ValueError(f"{case.source}: [pilots][{j}] point: {render(pilots[j].tolist())} lies "
                          f"outside {where}")
     mask = None
     if any(p["mask"] is not None for p in case.values["pilots"]):

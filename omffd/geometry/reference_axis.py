@@ -3,6 +3,7 @@
 import numpy as np
 
 from omffd.basis import BSplineBasis
+from omffd.lattice.lattice import Lattice
 
 __all__ = ["ReferenceAxis"]
 
@@ -114,8 +115,10 @@ class ReferenceAxis:
         -------
         ReferenceAxis
         """
-        if getattr(lattice, "dim", None) != 3:
-            raise ValueError("lattice must be a 3-D omffd.Lattice")
+        if not isinstance(lattice, Lattice):
+            raise TypeError(f"lattice must be an omffd.Lattice, got {type(lattice).__name__}")
+        if lattice.dim != 3:
+            raise ValueError(f"lattice must be a 3-D omffd.Lattice, got a {lattice.dim}-D one")
         if isinstance(direction, (bool, np.bool_)) or direction not in _DIRECTIONS:
             raise ValueError(f"direction must be one of 'i', 'j', 'k', 0, 1, 2, got "
                              f"{direction!r}")
@@ -135,7 +138,19 @@ class ReferenceAxis:
         return cls(pts, degree=degree, span_axis=span_axis, chord_axis=chord_axis)
 
     def evaluate(self, s, deriv=False):
-        """Points of the curve (or its tangents ``dC/ds``) at parameters ``s``, shape (N, 3)."""
+        """Return points of the curve (or its tangents ``dC/ds``) at parameters ``s``.
+
+        Parameters
+        ----------
+        s : (N,) array_like
+            Curve parameters (clipped to [0, 1]).
+        deriv : bool
+            The tangents instead of the points.
+
+        Returns
+        -------
+        (N, 3) ndarray
+        """
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
         return self.basis.dense(s, deriv=deriv) @ self._control
 
@@ -148,6 +163,12 @@ class ReferenceAxis:
         Parameters
         ----------
         points : (N, 3) array_like
+            The points to project.
+
+        Returns
+        -------
+        (N,) ndarray
+            Parameters in [0, 1].
         """
         x = np.asarray(points, dtype=float)
         if x.ndim != 2 or x.shape[1] != 3:

@@ -6,10 +6,10 @@ the file and where it went wrong.
 
 Examples
 --------
->>> import numpy as np, os, tempfile
+>>> import numpy as np
 >>> from omffd.io import write_plot3d
 >>> block = np.random.default_rng(0).random((4, 3, 2))
->>> path = os.path.join(tempfile.mkdtemp(), "grid.xyz")
+>>> path = "grid.xyz"
 >>> write_plot3d(path, [block], binary=True)
 >>> grid = read_plot3d(path)
 >>> grid.dim, grid.precision, np.array_equal(grid.blocks[0], block)
@@ -20,6 +20,7 @@ import os
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.io.plot3d_grid import PRECISIONS, Plot3DGrid
 
 __all__ = ["read_plot3d"]
@@ -51,7 +52,7 @@ def read_plot3d(path, *, dim=None):
         byte offset).
     """
     if dim is not None and dim not in (2, 3):
-        raise ValueError(f"dim must be 2, 3 or None, got {dim!r}")
+        raise ValueError(f"dim must be 2, 3 or None, got {plain(dim)}")
     with open(path, "rb") as f:
         data = f.read()
     name = os.fspath(path)
