@@ -36,14 +36,22 @@ Examples
 0.25
 """
 
+import io
 import os
+import pathlib
 import re
 from dataclasses import dataclass
+from importlib import resources
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-__all__ = ["WingSections", "read_wing_sections", "wing_surface", "wing_triangulation"]
+__all__ = ["WingSections", "dlr_f4_sections", "read_wing_sections", "wing_surface",
+           "wing_triangulation"]
+
+#: Reference values of the DLR-F4/F6 wing (AGARD AR-303), in metres: full-span reference area,
+#: reference (mean aerodynamic) chord and semispan.
+DLR_F4_REFERENCE = {"area": 0.1454, "chord": 0.1412, "semispan": 0.58565}
 
 
 @dataclass(frozen=True)
@@ -169,10 +177,12 @@ def read_wing_sections(directory, *, scale=1.0):
 
     Parameters
     ----------
-    directory : str or os.PathLike
+    directory : str, os.PathLike or importlib.resources.abc.Traversable
         Holds one csv file per section with the header ``xup,zup,xlow,zlow`` (e.g. the DLR-F4
         sections), and a ``SOURCE.txt`` that gives the spanwise station of each file stem as
-        ``stem: value`` or ``stem (label): value`` (e.g. ``eta0400 (kink): 235.051``).
+        ``stem: value`` or ``stem (label): value`` (e.g. ``eta0400 (kink): 235.051``). A
+        package resource directory (``importlib.resources.files(...)``) works too, also when
+        the package is installed as a zip.
     scale : float, optional
         Factor applied to all coordinates (1e-3 converts mm to m).
 
@@ -188,28 +198,28 @@ def read_wing_sections(directory, *, scale=1.0):
     ValueError
         If a csv file has another header, or ``SOURCE.txt`` gives no station for a file.
     """
-    directory = os.fspath(directory)
-    source = os.path.join(directory, "SOURCE.txt")
-    if not os.path.isfile(source):
-        raise FileNotFoundError(f"no SOURCE.txt with the spanwise stations in {directory!r}")
-    stems = sorted(f[:-4] for f in os.listdir(directory) if f.endswith(".csv"))
+    if isinstance(directory, (str, os.PathLike)):
+        directory = pathlib.Path(directory)
+    source = directory / "SOURCE.txt"
+    if not source.is_file():
+        raise FileNotFoundError(f"no SOURCE.txt with the spanwise stations in {str(directory)!r}")
+    files = {f.name[:-4]: f for f in directory.iterdir() if f.name.endswith(".csv")}
+    stems = sorted(files)
     if not stems:
-        raise FileNotFoundError(f"no section .csv files in {directory!r}")
-    with open(source) as f:
-        text = f.read()
+        raise FileNotFoundError(f"no section .csv files in {str(directory)!r}")
+    text = source.read_text()
     y, upper, lower = [], [], []
     for stem in stems:
         match = re.search(rf"\b{re.escape(stem)}\b(?:\s*\([^)]*\))?\s*:\s*([-+0-9.eE]+)", text)
         if match is None:
-            raise ValueError(f"{source!r} gives no spanwise station for section {stem!r}")
+            raise ValueError(f"{str(source)!r} gives no spanwise station for section {stem!r}")
         y.append(float(match.group(1)) * scale)
-        path = os.path.join(directory, stem + ".csv")
-        with open(path) as f:
-            header = f.readline().strip().replace(" ", "")
+        content = files[stem].read_text()
+        header = content.split("\n", 1)[0].strip().replace(" ", "")
         if header != "xup,zup,xlow,zlow":
-            raise ValueError(f"section file {path!r} must have the header xup,zup,xlow,zlow, got "
-                             f"{header!r}")
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2) * scale
+            raise ValueError(f"section file {str(files[stem])!r} must have the header "
+                             f"xup,zup,xlow,zlow, got {header!r}")
+        data = np.loadtxt(io.StringIO(content), delimiter=",", skiprows=1, ndmin=2) * scale
         upper.append(data[:, :2])
         lower.append(data[:, 2:])
     order = np.argsort(y)
@@ -217,6 +227,30 @@ def read_wing_sections(directory, *, scale=1.0):
         y=np.asarray(y)[order], upper=[upper[k] for k in order],
         lower=[lower[k] for k in order], names=[stems[k] for k in order],
     )
+
+
+def dlr_f4_sections(*, scale=1e-3):
+    """Return the five DLR-F4 wing sections shipped with omffd (``omffd/data/dlr_f4``).
+
+    Parameters
+    ----------
+    scale : float, optional
+        Factor applied to the published millimetres (default 1e-3: metres).
+
+    Returns
+    -------
+    WingSections
+        The sections at ``y`` = 0, 74.2, 235.1 (kink), 410.4 and 585.65 mm (tip), times
+        ``scale``; the source is in the data's ``SOURCE.txt`` (AGARD AR-303). The reference
+        values are in :data:`DLR_F4_REFERENCE` (metres).
+
+    Examples
+    --------
+    >>> sections = dlr_f4_sections()
+    >>> sections.names[2], round(float(sections.y[-1]), 5)
+    ('eta0400', 0.58565)
+    """
+    return read_wing_sections(resources.files("omffd.data").joinpath("dlr_f4"), scale=scale)
 
 
 def _resample(surface, xi):

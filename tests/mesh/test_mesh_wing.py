@@ -1,21 +1,38 @@
-import os
+from importlib import resources
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from omffd.mesh.sphere import enclosed_volume
-from omffd.mesh.wing import WingSections, read_wing_sections, wing_surface, wing_triangulation
-
-DATA = "/work/shared/data/dlr_f4_sections"
-needs_data = pytest.mark.skipif(not os.path.isdir(DATA), reason="DLR-F4 sections not available")
+from omffd.mesh.wing import (
+    DLR_F4_REFERENCE,
+    WingSections,
+    dlr_f4_sections,
+    read_wing_sections,
+    wing_surface,
+    wing_triangulation,
+)
 
 
 @pytest.fixture(scope="module")
 def f4():
-    return read_wing_sections(DATA)
+    """The DLR-F4 sections shipped in the package, in millimetres as published."""
+    return dlr_f4_sections(scale=1.0)
 
 
-@needs_data
+def test_dlr_f4_ships_with_the_package_and_reads_from_a_plain_directory(tmp_path):
+    data = resources.files("omffd.data").joinpath("dlr_f4")
+    assert "AGARD AR-303" in data.joinpath("SOURCE.txt").read_text()
+    for f in data.iterdir():            # the same files copied to a plain directory read alike
+        (tmp_path / f.name).write_bytes(f.read_bytes())
+    a, b = dlr_f4_sections(), read_wing_sections(str(tmp_path), scale=1e-3)
+    np.testing.assert_array_equal(a.y, b.y)
+    for ua, ub in zip(a.upper + a.lower, b.upper + b.lower):
+        np.testing.assert_array_equal(ua, ub)
+    assert a.y[-1] == pytest.approx(DLR_F4_REFERENCE["semispan"])   # metres by default
+
+
 def test_read_dlr_f4_sections_and_planform(f4):
     np.testing.assert_allclose(f4.y, [0.0, 74.2108, 235.051, 410.350, 585.650])
     assert f4.names == ("eta0000", "eta0126", "eta0400", "eta0700", "eta1000")
@@ -29,7 +46,6 @@ def test_read_dlr_f4_sections_and_planform(f4):
     assert plan["mac"] == pytest.approx(141.2, rel=0.04)
 
 
-@needs_data
 def test_wing_surface_passes_through_the_sections(f4):
     for k, side in ((0, "upper"), (3, "lower")):
         data = (f4.upper if side == "upper" else f4.lower)[k]
@@ -44,7 +60,6 @@ def test_wing_surface_passes_through_the_sections(f4):
         np.testing.assert_allclose(part[:, 1], f4.y[k])
 
 
-@needs_data
 def test_wing_surface_is_ruled_between_stations(f4):
     surf = wing_surface(f4, n_chord=31, n_span=41)
     y = surf[0, :, 1]
@@ -58,7 +73,6 @@ def test_wing_surface_is_ruled_between_stations(f4):
     np.testing.assert_allclose(seg, lin, atol=1e-9)
 
 
-@needs_data
 def test_closed_wing_triangulation_volume(f4):
     points, tris = wing_triangulation(wing_surface(f4, n_chord=41, n_span=25))
     edges = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
@@ -72,7 +86,7 @@ def test_closed_wing_triangulation_volume(f4):
     ys = fine[0, :, 1]
     x, z = fine[:-1, :, 0], fine[:-1, :, 2]
     area = 0.5 * np.abs(np.sum(x * np.roll(z, -1, 0) - z * np.roll(x, -1, 0), axis=0))
-    assert vol == pytest.approx(np.trapezoid(area, ys), rel=2e-3)
+    assert vol == pytest.approx(trapezoid(area, ys), rel=2e-3)
     assert vol > 0
 
 
