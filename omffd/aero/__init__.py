@@ -1,1 +1,43 @@
-"""omffd.aero."""
+"""omffd.aero: the aerodynamic stand-in (OpenAeroStruct) of the seed paper's Section V.
+
+The public names are imported lazily, so that ``import omffd.aero`` needs neither OpenMDAO
+nor OpenAeroStruct until a model is built.
+
+- :class:`~omffd.aero.wing_geometry.WingGeometry`: the thick baseline wing, its closed
+  triangulation, reference values, edge points and the FFD lattice around it (Fig. 19);
+- :class:`~omffd.aero.wing_parameterization.WingParameterization`: the pilot points of the
+  coarse and fine levels (Figs. 19-20), volume held, and the map of coarse designs into a
+  finer level;
+- :class:`~omffd.aero.vlm_surface_map.VLMSurfaceMap`: thick surface to vortex-lattice camber
+  mesh and thickness-to-chord ratios;
+- :class:`~omffd.aero.wing_model.WingModel`: the OpenMDAO model, pilot displacements and angle
+  of attack to lift and drag counts on the fixed reference area (OpenAeroStruct);
+- :class:`~omffd.aero.vlm_mesh_comp.VLMMeshComp`,
+  :class:`~omffd.aero.reference_coefficients_comp.ReferenceCoefficientsComp`: its components.
+"""
+
+import importlib
+
+_LAZY = {
+    "ReferenceCoefficientsComp": "omffd.aero.reference_coefficients_comp",
+    "VLMMeshComp": "omffd.aero.vlm_mesh_comp",
+    "VLMSurfaceMap": "omffd.aero.vlm_surface_map",
+    "WingGeometry": "omffd.aero.wing_geometry",
+    "WingModel": "omffd.aero.wing_model",
+    "WingParameterization": "omffd.aero.wing_parameterization",
+    "import_openaerostruct": "omffd.aero.wing_model",
+}
+
+__all__ = sorted(_LAZY)
+
+
+def __getattr__(name):
+    """Import the public names on first use."""
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'omffd.aero' has no attribute {name!r}")
+
+
+def __dir__():
+    """List the public names."""
+    return __all__

@@ -1,0 +1,218 @@
+"""Pilot-point parameterizations of the wing (Sec. V.B, Figs. 19-20 of the seed paper).
+
+Pilots sit on the leading and trailing edge at a few spanwise stations. The pilots of the first
+(innermost) station are fixed; the ``x`` (streamwise) and ``z`` (vertical) displacements of
+the others are the design variables. The span does not change: every control point of the
+lattice keeps its ``y`` (each spanwise layer of control points is held in its plane, the way
+a symmetry plane holds its points, Sec. IV.D), and the root face of the lattice is frozen
+(the wing-body junction). The enclosed volume of the closed wing surface is held exactly by
+the parameterization (:class:`~omffd.manipulation.constraints.VolumeConstraint`, Sec. IV.F),
+so the optimizer never sees a change of volume. A finer level adds pilots without changing
+any design of the coarser one (Sec. IV.G): :meth:`WingParameterization.refine` returns the
+finer parameterization and the map of coarse designs into it.
+"""
+
+import numpy as np
+
+from omffd.aero.wing_geometry import LATTICE_SHAPE
+from omffd.manipulation.constraints.volume import VolumeConstraint
+from omffd.manipulation.direct_manipulation import DirectManipulation
+
+__all__ = ["WingParameterization"]
+
+#: Bounds of the pilot displacements, per metre of spanwise distance from the fixed station:
+#: ``x`` (sweep; aft positive) and ``z`` (dihedral; up positive).
+DISPLACEMENT_BOUNDS = {"x": (-0.05, 0.15), "z": (-0.03, 0.03)}
+#: Bounds of the angle of attack, degrees.
+ALPHA_BOUNDS = (-4.0, 4.0)
+
+
+class WingParameterization:
+    """Leading- and trailing-edge pilots at spanwise stations, wing volume held.
+
+    Parameters
+    ----------
+    geometry : WingGeometry
+        The baseline wing.
+    stations : sequence of float
+        Spanwise stations of the pilot pairs, fractions of the semispan in (0, 1], distinct;
+        the first is the innermost, and its pilots are fixed. (A refined level lists its
+        coarse stations first, then the added ones.)
+    lattice : Lattice, optional
+        The FFD lattice (default ``geometry.lattice()``).
+    manipulation : DirectManipulation, optional
+        A prebuilt manipulation with these pilots on ``lattice`` (as :meth:`refine` builds).
+    bounds : dict, optional
+        Overrides of :data:`DISPLACEMENT_BOUNDS` (``"x"``, ``"z"``: (lower, upper) per metre
+        of distance from the fixed station).
+
+    Attributes
+    ----------
+    pilots : (q, 3) ndarray
+        Leading edge, then trailing edge of each station, in the order of ``stations``.
+    dv_mask : (q, 3) bool ndarray
+        The pilot components that are design variables (``x`` and ``z`` of every station but
+        the first), in the point-major order of ``pilot_disp``.
+    lower, upper : (k,) ndarray
+        Bounds of the ``k = 4 (len(stations) - 1)`` pilot displacements, metres.
+    names : list of str
+        A label per design variable, e.g. ``"LE 40% x"``.
+
+    Examples
+    --------
+    ``WingParameterization.coarse(wing)`` has 8 pilot variables (9 with the angle of attack);
+    ``coarse.refine([0.6, 0.8])`` gives the 16 (17) of the fine level.
+    """
+
+    def __init__(self, geometry, stations, *, lattice=None, manipulation=None, bounds=None):
+        eta = np.asarray(stations, dtype=float)
+        if eta.ndim != 1 or eta.size < 2 or np.unique(eta).size != eta.size \
+                or eta.min() <= 0 or eta.max() > 1 or eta[0] != eta.min():
+            raise ValueError(f"stations must be at least 2 distinct fractions of the semispan "
+                             f"in (0, 1], the innermost first, got {stations}")
+        b = dict(DISPLACEMENT_BOUNDS)
+        if bounds is not None:
+            unknown = set(bounds) - set(b)
+            if unknown:
+                raise ValueError(f"unknown bounds {sorted(unknown)}; use {sorted(b)}")
+            b.update(bounds)
+        self.geometry, self.stations, self.bounds = geometry, eta, b
+        le, te = geometry.edge_points(eta)
+        self.pilots = np.stack([le, te], axis=1).reshape(-1, 3)
+        mask = np.zeros(self.pilots.shape, dtype=bool)
+        mask[2:, [0, 2]] = True
+        self.dv_mask = mask
+        self.lattice = geometry.lattice(LATTICE_SHAPE) if lattice is None else lattice
+        if manipulation is None:
+            manipulation = self._build()
+        elif manipulation.space is not self.lattice or not np.allclose(manipulation.pilots,
+                                                                         self.pilots):
+            raise ValueError("manipulation must be built on 'lattice' with these pilots")
+        self.manipulation = manipulation
+        dist = self.pilots[:, 1] - self.pilots[0, 1]
+        lo = np.stack([b["x"][0] * dist, np.zeros_like(dist), b["z"][0] * dist], axis=1)
+        hi = np.stack([b["x"][1] * dist, np.zeros_like(dist), b["z"][1] * dist], axis=1)
+        self.lower, self.upper = lo[mask], hi[mask]
+        self.names = [f"{'LE' if p % 2 == 0 else 'TE'} {100 * eta[p // 2]:.0f}% {'xyz'[a]}"
+                      for p, a in zip(*np.nonzero(mask))]
+
+    @classmethod
+    def coarse(cls, geometry, **kwargs):
+        """Build the paper's coarser level: pilots at 20 %, the kink (40 %) and the tip.
+
+        The kink pilots sit on the kink section itself (40.1 % of the DLR-F4 semispan).
+
+        Parameters
+        ----------
+        geometry : WingGeometry
+            The baseline wing (its third section is taken as the kink).
+        **kwargs
+            Passed to :class:`WingParameterization`.
+
+        Returns
+        -------
+        WingParameterization
+            8 pilot design variables.
+        """
+        kink = float((geometry.sections.y[2] - geometry.sections.y[0]) / geometry.semispan)
+        return cls(geometry, [0.2, kink, 1.0], **kwargs)
+
+    def _build(self):
+        lat = self.lattice
+        layers = np.unique(lat.control_points[0, :, 0, 1])
+        volume = VolumeConstraint(self.geometry.points, self.geometry.triangles)
+        return DirectManipulation(lat, self.pilots, method="physics", energy="box",
+                                  freeze=["j-"], symmetry=[("y", float(v)) for v in layers],
+                                  constraints=[volume])
+
+    @property
+    def n_dv(self):
+        """int: Number of pilot displacement design variables."""
+        return int(self.dv_mask.sum())
+
+    def pilot_displacements(self, x):
+        """Full pilot displacements from design vectors.
+
+        Parameters
+        ----------
+        x : (k,) or (n, k) array_like
+            Pilot design variables (``pilot_disp``).
+
+        Returns
+        -------
+        (q, 3) or (n, q, 3) ndarray
+        """
+        x = np.asarray(x, dtype=float)
+        if x.shape[-1] != self.n_dv:
+            raise ValueError(f"design vectors must have {self.n_dv} pilot variables, got "
+                             f"shape {x.shape}")
+        out = np.zeros(x.shape[:-1] + self.pilots.shape)
+        out[..., self.dv_mask] = x
+        return out
+
+    def refine(self, stations):
+        """Add pilot pairs at more stations, keeping every coarse design (Sec. IV.G).
+
+        Parameters
+        ----------
+        stations : sequence of float
+            New spanwise stations (fractions of the semispan), between the first and the
+            last of this level's.
+
+        Returns
+        -------
+        fine : WingParameterization
+            Pilots of this level followed by the new ones (stiffness reused). The bounds of
+            the new pilots are those of the formula widened, if needed, to hold every
+            design of this level mapped (see ``mapping``).
+        mapping : callable
+            ``mapping(x) -> x_fine`` for (n, k + n_extra) designs of this level, ``n_extra``
+            trailing columns (the angle of attack) passed through: the new pilots get the
+            displacements that the coarse deformation (volume held) gives them, so the fine
+            manipulation reproduces the coarse geometry. The volume constraint makes this
+            map nonlinear, so it solves once per design.
+        """
+        new = np.asarray(stations, dtype=float)
+        if new.ndim != 1 or new.size == 0 or new.min() <= self.stations.min() \
+                or new.max() > 1 or np.any(np.isin(new, self.stations)):
+            raise ValueError(f"new stations must lie outboard of {self.stations.min():.3g}, "
+                             f"within the semispan and differ from the existing ones, got "
+                             f"{stations}")
+        le, te = self.geometry.edge_points(new)
+        new_pilots = np.stack([le, te], axis=1).reshape(-1, 3)
+        dm, _ = self.manipulation.enrich(new_pilots, np.zeros(self.pilots.shape))
+        fine = WingParameterization(self.geometry, np.concatenate([self.stations, new]),
+                                    lattice=self.lattice, manipulation=dm, bounds=self.bounds)
+        emb = self.lattice.embed(new_pilots, outside="error")
+        # the new pilots' bounds also hold every coarse design: the linearized map of the
+        # coarse box, 10 % wider (the volume constraint makes the map slightly nonlinear)
+        sel = np.flatnonzero(self.dv_mask.ravel())
+        lin = (emb.blending @ self.manipulation.operator.reshape(
+            self.lattice.n, 3, -1)[:, :, sel].reshape(self.lattice.n, -1)).reshape(
+            new_pilots.shape[0], 3, sel.size)[fine.dv_mask[self.pilots.shape[0]:]]
+        mid, half = 0.5 * (self.upper + self.lower), 0.5 * (self.upper - self.lower)
+        reach_lo = lin @ mid - np.abs(lin) @ half
+        reach_hi = lin @ mid + np.abs(lin) @ half
+        pad = 0.1 * (reach_hi - reach_lo)
+        k = self.n_dv
+        fine.lower[k:] = np.minimum(fine.lower[k:], reach_lo - pad)
+        fine.upper[k:] = np.maximum(fine.upper[k:], reach_hi + pad)
+        coarse = self
+
+        def mapping(x):
+            x = np.atleast_2d(np.asarray(x, dtype=float))
+            n_extra = x.shape[1] - coarse.n_dv
+            if n_extra < 0:
+                raise ValueError(f"coarse designs must have at least {coarse.n_dv} columns, "
+                                 f"got {x.shape[1]}")
+            dX = coarse.pilot_displacements(x[:, :coarse.n_dv])
+            moved = np.stack([emb.displacement(coarse.manipulation.solve(d)) for d in dX])
+            full = np.concatenate([dX, moved], axis=1)          # (n, q_fine, 3)
+            return np.hstack([full[:, fine.dv_mask], x[:, coarse.n_dv:]])
+
+        return fine, mapping
+
+    def __repr__(self):
+        """Return a short description."""
+        return (f"WingParameterization(stations={np.round(self.stations, 4).tolist()}, "
+                f"n_dv={self.n_dv})")
