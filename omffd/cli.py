@@ -108,6 +108,9 @@ def main(argv=None):
     deform.add_argument("--json", action="store_true", help="print the report as JSON")
     deform.add_argument("--quiet", action="store_true", help="no progress lines")
     deform.set_defaults(func=_deform)
+    from omffd.cases.wing_run import add_parser as add_wing_parser
+
+    add_wing_parser(sub)
     args = parser.parse_args(argv)
     return args.func(args)
 

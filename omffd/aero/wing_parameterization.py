@@ -20,11 +20,12 @@ from omffd.manipulation.direct_manipulation import DirectManipulation
 
 __all__ = ["WingParameterization"]
 
-#: Bounds of the pilot displacements, per metre of spanwise distance from the fixed station:
-#: ``x`` (sweep; aft positive) and ``z`` (dihedral; up positive).
-DISPLACEMENT_BOUNDS = {"x": (-0.05, 0.15), "z": (-0.03, 0.03)}
+#: Bounds of the pilot displacements, in local chords of the pilot's station: ``x`` (aft
+#: positive) and ``z`` (up positive). Every design in the box keeps at least half of the
+#: chord at each pilot station, and turns a section by at most about 9 degrees.
+DISPLACEMENT_BOUNDS = {"x": (-0.1, 0.4), "z": (-0.08, 0.08)}
 #: Bounds of the angle of attack, degrees.
-ALPHA_BOUNDS = (-4.0, 4.0)
+ALPHA_BOUNDS = (-3.0, 2.0)
 
 
 class WingParameterization:
@@ -43,8 +44,8 @@ class WingParameterization:
     manipulation : DirectManipulation, optional
         A prebuilt manipulation with these pilots on ``lattice`` (as :meth:`refine` builds).
     bounds : dict, optional
-        Overrides of :data:`DISPLACEMENT_BOUNDS` (``"x"``, ``"z"``: (lower, upper) per metre
-        of distance from the fixed station).
+        Overrides of :data:`DISPLACEMENT_BOUNDS` (``"x"``, ``"z"``: (lower, upper) in local
+        chords of the pilot's station).
 
     Attributes
     ----------
@@ -85,13 +86,13 @@ class WingParameterization:
         self.lattice = geometry.lattice(LATTICE_SHAPE) if lattice is None else lattice
         if manipulation is None:
             manipulation = self._build()
-        elif manipulation.space is not self.lattice or not np.allclose(manipulation.pilots,
-                                                                         self.pilots):
+        elif manipulation.space is not self.lattice or manipulation.pilots.shape != \
+                self.pilots.shape or not np.allclose(manipulation.pilots, self.pilots):
             raise ValueError("manipulation must be built on 'lattice' with these pilots")
         self.manipulation = manipulation
-        dist = self.pilots[:, 1] - self.pilots[0, 1]
-        lo = np.stack([b["x"][0] * dist, np.zeros_like(dist), b["z"][0] * dist], axis=1)
-        hi = np.stack([b["x"][1] * dist, np.zeros_like(dist), b["z"][1] * dist], axis=1)
+        chord = np.repeat(np.linalg.norm(te - le, axis=1), 2)
+        lo = np.stack([b["x"][0] * chord, np.zeros_like(chord), b["z"][0] * chord], axis=1)
+        hi = np.stack([b["x"][1] * chord, np.zeros_like(chord), b["z"][1] * chord], axis=1)
         self.lower, self.upper = lo[mask], hi[mask]
         self.names = [f"{'LE' if p % 2 == 0 else 'TE'} {100 * eta[p // 2]:.0f}% {'xyz'[a]}"
                       for p, a in zip(*np.nonzero(mask))]
@@ -150,6 +151,29 @@ class WingParameterization:
         out[..., self.dv_mask] = x
         return out
 
+    def hold(self, x):
+        """Widen the bounds, where needed, to hold some designs.
+
+        Parameters
+        ----------
+        x : (n, k) array_like
+            Pilot design vectors of this level (e.g. coarse designs mapped).
+
+        Returns
+        -------
+        list of str
+            The names of the variables whose bounds were widened.
+        """
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.shape[1] != self.n_dv:
+            raise ValueError(f"designs must have {self.n_dv} pilot variables, got shape "
+                             f"{x.shape}")
+        low, high = x.min(axis=0), x.max(axis=0)
+        out = (low < self.lower) | (high > self.upper)
+        self.lower = np.minimum(self.lower, low)
+        self.upper = np.maximum(self.upper, high)
+        return [self.names[i] for i in np.flatnonzero(out)]
+
     def refine(self, stations):
         """Add pilot pairs at more stations, keeping every coarse design (Sec. IV.G).
 
@@ -162,9 +186,10 @@ class WingParameterization:
         Returns
         -------
         fine : WingParameterization
-            Pilots of this level followed by the new ones (stiffness reused). The bounds of
-            the new pilots are those of the formula widened, if needed, to hold every
-            design of this level mapped (see ``mapping``).
+            Pilots of this level followed by the new ones (stiffness reused), with the
+            bounds of :data:`DISPLACEMENT_BOUNDS`. A coarse design mapped may put a new pilot
+            slightly outside them (the coarse deformation between two pilots is not an
+            interpolation): :meth:`hold` widens the bounds to the mapped designs.
         mapping : callable
             ``mapping(x) -> x_fine`` for (n, k + n_extra) designs of this level, ``n_extra``
             trailing columns (the angle of attack) passed through: the new pilots get the
@@ -184,19 +209,6 @@ class WingParameterization:
         fine = WingParameterization(self.geometry, np.concatenate([self.stations, new]),
                                     lattice=self.lattice, manipulation=dm, bounds=self.bounds)
         emb = self.lattice.embed(new_pilots, outside="error")
-        # the new pilots' bounds also hold every coarse design: the linearized map of the
-        # coarse box, 10 % wider (the volume constraint makes the map slightly nonlinear)
-        sel = np.flatnonzero(self.dv_mask.ravel())
-        lin = (emb.blending @ self.manipulation.operator.reshape(
-            self.lattice.n, 3, -1)[:, :, sel].reshape(self.lattice.n, -1)).reshape(
-            new_pilots.shape[0], 3, sel.size)[fine.dv_mask[self.pilots.shape[0]:]]
-        mid, half = 0.5 * (self.upper + self.lower), 0.5 * (self.upper - self.lower)
-        reach_lo = lin @ mid - np.abs(lin) @ half
-        reach_hi = lin @ mid + np.abs(lin) @ half
-        pad = 0.1 * (reach_hi - reach_lo)
-        k = self.n_dv
-        fine.lower[k:] = np.minimum(fine.lower[k:], reach_lo - pad)
-        fine.upper[k:] = np.maximum(fine.upper[k:], reach_hi + pad)
         coarse = self
 
         def mapping(x):

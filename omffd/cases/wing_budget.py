@@ -1,0 +1,99 @@
+"""Evaluation budgets of the ``omffd wing`` run (Sec. V.C of the seed paper: 81 + 80 + 80)."""
+
+from dataclasses import asdict, dataclass
+
+__all__ = ["WingBudget"]
+
+
+@dataclass(frozen=True)
+class WingBudget:
+    """Counts and effort of the hierarchical wing optimization and of its reference.
+
+    Attributes
+    ----------
+    name : str
+        ``"quick"``, ``"default"`` or ``"paper"`` (or a user label).
+    n_initial : int
+        Latin hypercube samples of the coarse level.
+    coarse_infill, fine_infill : int
+        Infill evaluations of the coarse and the fine level (the fine level starts from
+        every coarse sample, mapped, and evaluates only its infill points).
+    batch_size : int
+        Infill points per cycle.
+    n_start : int
+        Multistarts of the kriging hyperparameter fit.
+    infill_pop_size, infill_generations : int
+        NSGA-II effort of each infill search.
+    sobol_samples : int
+        Base sample of the significance (Sobol) analysis at the end of each level.
+    reference_maxiter : int
+        Iterations of the SLSQP reference (0 skips it).
+
+    Examples
+    --------
+    >>> WingBudget.named("paper").n_initial, WingBudget.named("paper").fine_infill
+    (81, 80)
+    """
+
+    name: str
+    n_initial: int
+    coarse_infill: int
+    fine_infill: int
+    batch_size: int = 4
+    n_start: int = 2
+    infill_pop_size: int = 100
+    infill_generations: int = 100
+    sobol_samples: int = 512
+    reference_maxiter: int = 200
+
+    def __post_init__(self):
+        """Validate the counts."""
+        for key in ("n_initial", "coarse_infill", "fine_infill", "batch_size", "n_start",
+                    "infill_pop_size", "infill_generations", "sobol_samples",
+                    "reference_maxiter"):
+            val = getattr(self, key)
+            low = 1 if key in ("n_initial", "batch_size", "n_start") else 0
+            if not isinstance(val, int) or isinstance(val, bool) or val < low:
+                raise ValueError(f"budget {key} must be an integer >= {low}, got {val!r}")
+        if self.n_initial < 3:
+            raise ValueError(f"budget n_initial must be >= 3 to fit a first model, got "
+                             f"{self.n_initial}")
+
+    @classmethod
+    def named(cls, name):
+        """Return one of the predefined budgets.
+
+        Parameters
+        ----------
+        name : {"quick", "default", "paper"}
+            ``paper``: the seed paper's counts (81 LHS + 80 coarse infill + 80 fine infill);
+            ``default``: reduced so the run ends within about 15 minutes on two cores;
+            ``quick``: a smoke run of well under a minute.
+
+        Returns
+        -------
+        WingBudget
+        """
+        if name not in BUDGETS:
+            raise ValueError(f"budget must be one of {sorted(BUDGETS)}, got {name!r}")
+        return BUDGETS[name]
+
+    @property
+    def coarse_evaluations(self):
+        """int: Model evaluations of the coarse level."""
+        return self.n_initial + self.coarse_infill
+
+    def as_dict(self):
+        """Return the fields as a dict (for ``summary.json``)."""
+        return asdict(self)
+
+
+BUDGETS = {
+    "quick": WingBudget("quick", n_initial=12, coarse_infill=4, fine_infill=4, batch_size=4,
+                        n_start=1, infill_pop_size=24, infill_generations=10, sobol_samples=64,
+                        reference_maxiter=4),
+    "default": WingBudget("default", n_initial=45, coarse_infill=40, fine_infill=40,
+                          batch_size=4, n_start=1, infill_pop_size=60, infill_generations=50,
+                          sobol_samples=256, reference_maxiter=100),
+    "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80),
+}

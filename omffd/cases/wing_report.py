@@ -1,0 +1,280 @@
+"""The report of an ``omffd wing`` run: Table 3 analog, Figs. 21, 22 and 24 analogs, VTK, JSON.
+
+Everything is written atomically (a temporary file in the results folder, then
+:func:`os.replace`), so an interrupted report never leaves a half-written file behind.
+"""
+
+import csv
+import io
+import json
+import os
+import tempfile
+
+import numpy as np
+
+from omffd.io.meshio_io import write_mesh
+
+__all__ = ["table_rows", "table_markdown", "write_report"]
+
+#: The seed paper's Table 3 (DLR-F6 wing/body, elsA RANS), drag counts.
+PAPER_TABLE3 = [
+    {"design": "DLR-F6", "volume_ratio": 1.00, "CL": 0.50, "CD": 310.6, "CDw": 10.7,
+     "CDv": 195.6, "CDi": 94.8},
+    {"design": "Coarser optimal", "volume_ratio": 1.01, "CL": 0.50, "CD": 285.0, "CDw": 1.7,
+     "CDv": 182.3, "CDi": 90.7},
+    {"design": "Finer optimal", "volume_ratio": 1.00, "CL": 0.50, "CD": 281.3, "CDw": 0.8,
+     "CDv": 180.5, "CDi": 90.4},
+]
+_LABELS = {"baseline": "DLR-F4 baseline (trimmed)", "coarse": "Coarser optimal (9 var.)",
+           "fine": "Finer optimal (17 var.)", "gradient": "Gradient-based (SLSQP, 17 var.)"}
+_COLUMNS = [("design", "Design", "{}"), ("volume_ratio", "Wing volume", "{:.4f}"),
+            ("CL", "C_L", "{:.4f}"), ("CD", "C_D, cts", "{:.1f}"),
+            ("CDw", "C_Dwave, cts", "{:.1f}"),
+            ("CDv", "C_Dviscous, cts", "{:.1f}"), ("CDi", "C_Dinduced, cts", "{:.1f}"),
+            ("alpha", "alpha, deg", "{:.3f}"), ("evaluations", "Evaluations", "{}")]
+_COLORS = {"baseline": "k", "coarse": "tab:blue", "fine": "tab:red", "gradient": "tab:green"}
+
+
+def _atomic(path, write, mode="w"):
+    """Write through ``write(file)`` into a temporary file, then replace ``path``."""
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(path)}.")
+    try:
+        with os.fdopen(fd, mode) as f:
+            write(f)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _evaluations(result):
+    """Model evaluations behind each design of the table."""
+    levels = result["levels"].levels
+    n = {"baseline": 1, "coarse": int(levels[0].n_evaluations + np.sum(
+        levels[0].source == "restart"))}
+    if len(levels) > 1:
+        n["fine"] = n["coarse"] + int(levels[1].n_evaluations + np.sum(
+            levels[1].source == "restart"))
+    ref = result.get("reference")
+    if ref is not None:
+        n["gradient"] = f"{ref['model_evaluations']} + {ref['gradient_evaluations']} grad."
+    return n
+
+
+def table_rows(result):
+    """Rows of the Table 3 analog.
+
+    Parameters
+    ----------
+    result : dict
+        As returned by :meth:`omffd.cases.wing_study.WingStudy.run`.
+
+    Returns
+    -------
+    list of dict
+        One dict per design with the keys of the table's columns.
+    """
+    n = _evaluations(result)
+    return [{"design": _LABELS.get(d["name"], d["name"]), "key": d["name"],
+             **{k: d[k] for k in ("volume_ratio", "CL", "CD", "CDw", "CDv", "CDi", "alpha")},
+             "evaluations": n.get(d["name"], "")} for d in result["designs"]]
+
+
+def table_markdown(rows):
+    """Format rows of :func:`table_rows` as a Markdown table (str)."""
+    head = "| " + " | ".join(c[1] for c in _COLUMNS) + " |"
+    rule = "|" + "|".join("---" if c[0] == "design" else "---:" for c in _COLUMNS) + "|"
+    body = ["| " + " | ".join(fmt.format(r[key]) for key, _, fmt in _COLUMNS) + " |"
+            for r in rows]
+    return "\n".join([head, rule] + body)
+
+
+def _paper_markdown():
+    cols = [c for c in _COLUMNS if c[0] not in ("alpha", "evaluations")]
+    head = "| " + " | ".join(c[1] for c in cols) + " |"
+    rule = "|" + "|".join("---" if c[0] == "design" else "---:" for c in cols) + "|"
+    fmts = {"volume_ratio": "{:.2f}", "CL": "{:.2f}"}
+    body = ["| " + " | ".join(fmts.get(k, f).format(r[k]) for k, _, f in cols) + " |"
+            for r in PAPER_TABLE3]
+    return "\n".join([head, rule] + body)
+
+
+def _write_tables(out, rows, budget, seed):
+    md = (f"# Table 3 analog: DLR-F4 wing, OpenAeroStruct stand-in (budget {budget}, seed "
+          f"{seed})\n\nMach 0.80, Re 5e6 on the reference chord 0.1412 m, CL >= 0.5; all "
+          "coefficients on the fixed reference area 0.1454 m^2; 1 ct = 1e-4.\n\n"
+          + table_markdown(rows) + "\n\nThe seed paper's Table 3 (DLR-F6 wing/body, elsA "
+          "RANS, for comparison of the pattern, not of the values):\n\n" + _paper_markdown()
+          + "\n")
+    _atomic(os.path.join(out, "table3.md"), lambda f: f.write(md))
+
+    def write_csv(f):
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow([c[0] for c in _COLUMNS])
+        for r in rows:
+            w.writerow([repr(r[k]) if isinstance(r[k], float) else r[k] for k, _, _ in _COLUMNS])
+
+    _atomic(os.path.join(out, "table3.csv"), write_csv)
+    return md
+
+
+def _savefig(fig, path):
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120, bbox_inches="tight")
+    _atomic(path, lambda f: f.write(buf.getvalue()), mode="wb")
+
+
+def _fig21(result, designs, path):
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    start, prev_best = 0, np.inf
+    for i, (res, name) in enumerate(zip(result["levels"].levels, ("coarse", "fine"))):
+        own = res.source != "prior"
+        f, feas = res.f_model[own], res.feasible[own]
+        n = np.arange(start + 1, start + f.size + 1)
+        ax.plot(n[feas], f[feas], "o", ms=3, color=_COLORS[name], label=f"{name}: feasible")
+        ax.plot(n[~feas], f[~feas], "o", ms=3, mfc="none", color=_COLORS[name],
+                label=f"{name}: CL < 0.5")
+        best = np.minimum(np.minimum.accumulate(np.where(feas, f, np.inf)), prev_best)
+        if i:
+            ax.axvline(start + 0.5, color="0.5", lw=0.8, ls=":")
+        ax.step(n, best, where="post", color=_COLORS[name], lw=1.5)
+        prev_best, start = (best[-1] if best.size else prev_best), start + f.size
+    for d in designs:
+        if d["name"] in ("baseline", "gradient"):
+            ax.axhline(d["CD"], color=_COLORS[d["name"]], ls="--", lw=1,
+                       label=f"{d['name']} {d['CD']:.1f} cts")
+    lo = min(d["CD"] for d in designs)
+    ax.set_ylim(lo - 15, designs[0]["CD"] + 60)
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("C_D, counts (fixed reference area)")
+    ax.set_title("Fig. 21 analog: hierarchical optimization history")
+    ax.legend(fontsize=7, ncol=2)
+    _savefig(fig, path)
+    plt.close(fig)
+
+
+def _fig22(geometry, designs, path):
+    import matplotlib.pyplot as plt
+
+    n = geometry.n_chord
+    fig, (top, front) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True,
+                                     gridspec_kw={"height_ratios": [2.2, 1]})
+    for d in designs:
+        s = geometry.surface_from_points(d["surface"])
+        le, te, c = s[n - 1], s[0], _COLORS.get(d["name"], "0.3")
+        outline = np.concatenate([le, te[::-1], le[:1]])
+        top.plot(outline[:, 1], outline[:, 0], color=c, lw=1.2, label=d["name"])
+        front.plot(le[:, 1], le[:, 2], color=c, lw=1.2)
+        front.plot(te[:, 1], te[:, 2], color=c, lw=0.8, ls="--")
+    top.invert_yaxis()
+    top.set_aspect("equal")
+    top.set_ylabel("x, m (flow downwards)")
+    top.set_title("Fig. 22 analog: planform (top) and front view (bottom)")
+    top.legend(fontsize=8)
+    front.set_xlabel("y, m")
+    front.set_ylabel("z, m (LE solid, TE dashed)")
+    _savefig(fig, path)
+    plt.close(fig)
+
+
+def _fig24(designs, path):
+    import matplotlib.pyplot as plt
+
+    fig, (load, toc) = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
+    for d in designs:
+        c = _COLORS.get(d["name"], "0.3")
+        load.plot(d["eta"], d["loading"], "-", color=c, label=d["name"])
+        toc.plot(d["eta"], d["t_over_c"], "-", color=c)
+    load.set_ylabel("c c_l / c_ref")
+    load.set_title("Fig. 24 analog: spanwise loading and thickness (the vortex lattice has no "
+                   "c_p)", fontsize=9)
+    load.legend(fontsize=8)
+    toc.set_ylabel("t / c")
+    toc.set_xlabel("eta = y / semispan")
+    _savefig(fig, path)
+    plt.close(fig)
+
+
+def _write_surfaces(out, geometry, designs):
+    folder = os.path.join(out, "surfaces")
+    os.makedirs(folder, exist_ok=True)
+    files = []
+    for d in designs:
+        path = os.path.join(folder, f"{d['name']}.vtu")
+        write_mesh(path, _vtk_mesh(geometry, d))
+        files.append(os.path.relpath(path, out))
+    return files
+
+
+def _vtk_mesh(geometry, design):
+    import meshio
+
+    return meshio.Mesh(design["surface"], [("triangle", geometry.triangles)],
+                       point_data={"displacement": design["surface"] - geometry.points})
+
+
+def _json_ready(obj):
+    if isinstance(obj, dict):
+        return {k: _json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_ready(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    return obj
+
+
+def write_report(study, result):
+    """Write the tables, figures, surfaces and ``summary.json`` of a run.
+
+    Parameters
+    ----------
+    study : WingStudy
+        The study that ran (folder, budget, seed, parameterizations).
+    result : dict
+        Its :meth:`~omffd.cases.wing_study.WingStudy.run` result.
+
+    Returns
+    -------
+    str
+        The Table 3 analog as Markdown (with the paper's table below it).
+    """
+    out, designs = study.out, result["designs"]
+    rows = table_rows(result)
+    md = _write_tables(out, rows, study.budget.name, study.seed)
+    _fig21(result, designs, os.path.join(out, "fig21_history.png"))
+    _fig22(study.geometry, designs, os.path.join(out, "fig22_planform.png"))
+    _fig24(designs, os.path.join(out, "fig24_loading.png"))
+    surfaces = _write_surfaces(out, study.geometry, designs)
+    levels = []
+    for name, res, par in zip(("coarse", "fine"), result["levels"].levels,
+                              (study.coarse, study.fine)):
+        levels.append({
+            "level": name, "variables": par.names + ["alpha"],
+            "n_evaluations": int(res.n_evaluations),
+            "n_restarted": int(np.sum(res.source == "restart")),
+            "n_prior": int(np.sum(res.source == "prior")),
+            "n_feasible": int(res.feasible.sum()), "best_CD": float(np.min(
+                np.where(res.feasible, res.f_model, np.inf))),
+            "converged": bool(res.converged), "cycles": res.history,
+            "sobol_total": None if res.sobol is None else dict(zip(
+                par.names + ["alpha"], np.asarray(res.sobol.total).tolist())),
+        })
+    summary = {
+        "budget": study.budget.as_dict(), "seed": study.seed,
+        "table": [{k: r[k] for k in ("key", "design", "volume_ratio", "CL", "CD", "CDw", "CDv",
+                                      "CDi", "alpha", "evaluations")} for r in rows],
+        "designs": {d["name"]: {"pilot_disp": dict(zip(study.fine.names, d["pilot_disp"])),
+                                "alpha": d["alpha"], "area": d["area"]} for d in designs},
+        "levels": levels, "reference": result.get("reference"),
+        "timings_s": result["timings"], "surfaces": surfaces,
+        "figures": ["fig21_history.png", "fig22_planform.png", "fig24_loading.png"],
+        "recorders": study.manifest["recorders"],
+    }
+    text = json.dumps(_json_ready(summary), indent=2)
+    _atomic(os.path.join(out, "summary.json"), lambda f: f.write(text + "\n"))
+    return md

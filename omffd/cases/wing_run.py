@@ -1,0 +1,158 @@
+"""The ``omffd wing`` command: the hierarchical wing drag minimization of Sec. V.
+
+``add_parser(subparsers)`` registers the sub-command on the ``omffd`` parser; ``run(args)``
+runs it and returns the exit status: 0 success, 1 bad input (a message
+``omffd wing: error: ...``), 130 when interrupted (with the command that continues the run).
+"""
+
+import argparse
+import logging
+import os
+import sys
+import time
+
+__all__ = ["add_parser", "run"]
+
+_DESCRIPTION = """\
+Minimize the drag of the DLR-F4 wing (the DLR-F6's) at Mach 0.80, Re 5e6, CL >= 0.5 with the
+wing volume held, as in Sec. V of the seed paper, on an OpenAeroStruct stand-in for the
+paper's RANS: a coarse level (pilots at 20 %, 40 % and the tip; 9 variables) from a Latin
+hypercube plus kriging/EI infill, then a fine level (60 % and 80 % pilots added; 17
+variables) that starts from every coarse sample mapped, not re-run, plus its own infill; then
+a gradient-based reference (SLSQP with analytic derivatives) on the fine level.
+
+Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations):
+  quick    12 +  4 +  4, SLSQP  4   (under a minute; what the test suite runs)
+  default  45 + 40 + 40, SLSQP 100  (about 15 minutes on two cores)
+  paper    81 + 80 + 80, SLSQP 200  (the seed paper's counts)
+"""
+
+_EPILOG = """\
+The results folder (--out) receives: table3.md and table3.csv (the Table 3 analog),
+fig21_history.png, fig22_planform.png, fig24_loading.png, surfaces/*.vtu (the deformed wing
+of every design in the table, for ParaView), the OpenMDAO recorder files (coarse.<k>.sql,
+fine.<k>.sql, reference.sql), run.json and summary.json (every number of the table and the
+optimum design vectors). The same --seed gives the same table.
+
+Needs OpenAeroStruct, meshio and matplotlib: pip install "omffd[aero]".
+"""
+
+
+def add_parser(subparsers):
+    """Add the ``wing`` sub-command to an argparse sub-parser collection.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        From ``parser.add_subparsers()``.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The ``wing`` parser (its ``func`` default is :func:`run`).
+    """
+    wing = subparsers.add_parser(
+        "wing", help="Sec. V: hierarchical drag minimization of the DLR-F4 wing (OpenAeroStruct)",
+        description=_DESCRIPTION, epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    wing.add_argument("--budget", choices=("quick", "default", "paper"), default="default",
+                      help="evaluation budget (default: default)")
+    wing.add_argument("--out", default="wing_results",
+                      help="results folder, new or empty unless --restart (default: "
+                           "./wing_results)")
+    wing.add_argument("--seed", type=int, default=0,
+                      help="seed of the sampling, the kriging fits and the infill (default 0)")
+    wing.add_argument("--restart", action="store_true",
+                      help="continue the interrupted run in --out from its recorder files")
+    wing.add_argument("--no-reference", action="store_true",
+                      help="skip the gradient-based (SLSQP) reference")
+    wing.add_argument("--no-progress", action="store_true",
+                      help="no progress bars (log lines instead)")
+    wing.set_defaults(func=run)
+    return wing
+
+
+def _fail(message):
+    print(f"omffd wing: error: {message}", file=sys.stderr)
+    return 1
+
+
+def _configure_logging(progress_bar):
+    """Show the drivers' cycle lines unless their progress bars do the job."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    # one line per cycle and level; the significance tables are in summary.json
+    handler.addFilter(lambda record: "significance" not in record.getMessage())
+    log = logging.getLogger("omffd")
+    log.addHandler(handler)
+    log.setLevel(logging.WARNING if progress_bar else logging.INFO)
+    for name in ("omffd.opt.surrogate_driver", "omffd.opt.hierarchical"):
+        logging.getLogger(name).setLevel(logging.WARNING if progress_bar else logging.INFO)
+    return handler
+
+
+def _driver_has_progress():
+    from omffd.opt.surrogate_driver import SurrogateDriver
+
+    return "progress" in SurrogateDriver().options
+
+
+def run(args):
+    """Run ``omffd wing`` with parsed arguments.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``budget``, ``out``, ``seed``, ``restart``, ``no_reference``, ``no_progress``.
+
+    Returns
+    -------
+    int
+        Exit status: 0, 1 (bad input or a missing extra) or 130 (interrupted).
+    """
+    missing = [m for m in ("openaerostruct", "meshio", "matplotlib")
+               if not _importable(m)]
+    if missing:
+        return _fail(f"{', '.join(missing)} not installed; the wing run needs the aero extra: "
+                     "pip install \"omffd[aero]\"")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from omffd.cases.wing_report import write_report
+    from omffd.cases.wing_study import WingStudy
+
+    if args.seed < 0:
+        return _fail(f"--seed must be a non-negative integer, got {args.seed}")
+    bar = not args.no_progress and _driver_has_progress()
+    handler = _configure_logging(bar)
+    out = os.path.abspath(args.out)
+    restart_hint = (f"omffd wing --budget {args.budget} --seed {args.seed} --out {args.out} "
+                    f"--restart" + (" --no-reference" if args.no_reference else ""))
+    t0 = time.perf_counter()
+    try:
+        try:
+            study = WingStudy(out, args.budget, seed=args.seed, restart=args.restart,
+                              reference=not args.no_reference, progress=bar)
+        except ValueError as err:
+            return _fail(str(err))
+        print(f"omffd wing: budget {args.budget}, seed {args.seed}, results in {out}",
+              flush=True)
+        result = study.run()
+        table = write_report(study, result)
+    except KeyboardInterrupt:
+        print(f"\nomffd wing: interrupted; the evaluations so far are saved in {out}. "
+              f"Continue with: {restart_hint}", file=sys.stderr)
+        return 130
+    finally:
+        logging.getLogger("omffd").removeHandler(handler)
+    print()
+    print(table)
+    print(f"\n{time.perf_counter() - t0:.0f} s; tables, figures, VTK surfaces and recorder "
+          f"files in {out}")
+    return 0
+
+
+def _importable(name):
+    import importlib.util
+
+    return importlib.util.find_spec(name) is not None

@@ -1,0 +1,302 @@
+"""The hierarchical wing drag minimization of the seed paper's Sec. V, end to end.
+
+Two :class:`~omffd.opt.surrogate_driver.SurrogateDriver` levels run under
+:class:`~omffd.opt.hierarchical.HierarchicalOptimization`: the coarse parameterization (9
+variables: x and z of the kink and tip pilots, and the angle of attack) from a Latin hypercube
+plus infill, then the fine one (17 variables: the 60 % and 80 % pilots added), which starts
+from every coarse sample mapped into its design space (same geometry, not re-evaluated) and
+adds its own infill. The objective is the drag in counts, the constraint ``CL >= 0.5``, both
+on the fixed reference area. A gradient-based reference (SLSQP with the analytic totals,
+from the trimmed baseline) on the fine parameterization tells how close the surrogate gets
+to a local optimum.
+
+Everything a run produces goes into one results folder: the recorder file of every level
+and attempt (``coarse.<k>.sql``, ``fine.<k>.sql``, ``reference.sql``), a ``run.json``
+manifest, and the report written by :mod:`omffd.cases.wing_report`. A run that was
+interrupted (Ctrl-C, a kill) continues with ``restart=True``: the earlier recorder files are
+read back, nothing is evaluated twice and only the in-flight evaluation is lost.
+"""
+
+import contextlib
+import io
+import json
+import logging
+import os
+import time
+
+import numpy as np
+import openmdao.api as om
+
+from omffd.aero.wing_geometry import WingGeometry
+from omffd.aero.wing_model import WingModel
+from omffd.aero.wing_parameterization import ALPHA_BOUNDS, WingParameterization
+from omffd.cases.wing_budget import WingBudget
+from omffd.cases.wing_evaluator import WingEvaluator
+from omffd.opt.hierarchical import HierarchicalOptimization
+from omffd.opt.surrogate_driver import SurrogateDriver
+
+__all__ = ["WingStudy"]
+
+_logger = logging.getLogger(__name__)
+
+#: Lift constraint of Sec. V.A (fixed reference area).
+CL_MIN = 0.5
+#: Spanwise stations added by the fine level (Fig. 20).
+FINE_STATIONS = (0.6, 0.8)
+#: Scaling: pilot displacements in centimetres for the drivers; the surrogate levels see the
+#: drag in counts (so their progress reads in counts), SLSQP per hundred counts.
+_PILOT_REF, _CD_REF = 0.01, 100.0
+MANIFEST = "run.json"
+
+
+@contextlib.contextmanager
+def _openmdao_workdir(path):
+    """Let OpenMDAO write its ``*_out`` folders under ``path``, not the current directory."""
+    old = os.environ.get("OPENMDAO_WORKDIR")
+    os.environ["OPENMDAO_WORKDIR"] = os.fspath(path)
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop("OPENMDAO_WORKDIR", None)
+        else:
+            os.environ["OPENMDAO_WORKDIR"] = old
+
+
+def _memoized(func):
+    """Remember the last call of an array function (keyed on the array's bytes)."""
+    last = {}
+
+    def wrapper(x):
+        x = np.ascontiguousarray(x, dtype=float)
+        key = (x.shape, x.tobytes())
+        if last.get("key") != key:
+            last["key"], last["value"] = key, func(x)
+        return last["value"].copy()
+
+    return wrapper
+
+
+class WingStudy:
+    """Set up and run the hierarchical optimization, its reference and the baseline.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        Results folder. It must not hold another run unless ``restart`` is True.
+    budget : str or WingBudget
+        ``"quick"``, ``"default"``, ``"paper"`` or a :class:`WingBudget`.
+    seed : int
+        Seed of the Latin hypercube, the kriging fits and the infill searches: the same seed
+        gives the same table.
+    restart : bool
+        Continue the run recorded in ``out`` (same budget and seed).
+    reference : bool
+        Run the gradient-based reference.
+    progress : bool
+        Ask the surrogate driver for its progress bar (when it has one).
+    geometry : WingGeometry, optional
+        The baseline wing (default the DLR-F4, :meth:`WingGeometry.dlr_f4`).
+    """
+
+    def __init__(self, out, budget="default", *, seed=0, restart=False, reference=True,
+                 progress=True, geometry=None):
+        self.out = os.path.abspath(os.fspath(out))
+        self.budget = budget if isinstance(budget, WingBudget) else WingBudget.named(budget)
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        self.seed, self.restart, self.reference, self.progress = seed, restart, reference, progress
+        self.geometry = WingGeometry.dlr_f4() if geometry is None else geometry
+        self.manifest = self._open_manifest()
+        self._save_manifest()
+        self.coarse = WingParameterization.coarse(self.geometry)
+        self.fine, self._fine_map = self.coarse.refine(FINE_STATIONS)
+        self.mapping = _memoized(self._fine_map)
+
+    # ------------------------------------------------------------------ results folder
+    def _path(self, name):
+        return os.path.join(self.out, name)
+
+    def _open_manifest(self):
+        path = self._path(MANIFEST)
+        if os.path.exists(path):
+            with open(path) as f:
+                manifest = json.load(f)
+            if not self.restart:
+                raise ValueError(f"{self.out!r} already holds a wing run; continue it with "
+                                 "--restart or choose another --out")
+            for key, want in (("budget", self.budget.as_dict()), ("seed", self.seed)):
+                if manifest.get(key) != want:
+                    raise ValueError(f"cannot restart: the run in {self.out!r} has {key} "
+                                     f"{manifest.get(key)!r}, not {want!r}")
+            return manifest
+        if self.restart:
+            raise ValueError(f"cannot restart: {self.out!r} holds no wing run ({MANIFEST} is "
+                             "missing)")
+        if os.path.isdir(self.out) and os.listdir(self.out):
+            raise ValueError(f"{self.out!r} exists and is not empty; choose a new --out folder")
+        os.makedirs(self.out, exist_ok=True)
+        return {"budget": self.budget.as_dict(), "seed": self.seed,
+                "recorders": {"coarse": [], "fine": []}, "complete": False}
+
+    def _save_manifest(self):
+        path = self._path(MANIFEST)
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(self.manifest, f, indent=2)
+        os.replace(tmp, path)
+
+    def _new_recorder(self, level):
+        files = self.manifest["recorders"][level]
+        name = f"{level}.{len(files)}.sql"
+        files.append(name)
+        self._save_manifest()
+        previous = [self._path(f) for f in files[:-1] if os.path.exists(self._path(f))]
+        return self._path(name), previous
+
+    # ------------------------------------------------------------------ problems
+    def _driver(self, level, **options):
+        budget = self.budget
+        driver = SurrogateDriver(
+            batch_size=budget.batch_size, n_start=budget.n_start,
+            infill_pop_size=budget.infill_pop_size,
+            infill_generations=budget.infill_generations, sobol_samples=budget.sobol_samples,
+            seed=self.seed, **options)
+        # the driver's progress options, where this version of the driver has them
+        for key, val in (("progress", self.progress), ("progress_label", level)):
+            if key in driver.options:
+                driver.options[key] = val
+        path, previous = self._new_recorder(level)
+        if previous:
+            driver.options["restart_from"] = previous
+        driver.add_recorder(om.SqliteRecorder(path, record_viewer_data=False))
+        return driver
+
+    def _problem(self, param, name, cd_ref=1.0):
+        prob = om.Problem(WingModel(parameterization=param), name=f"wing_{name}",
+                          reports=False)
+        model = prob.model
+        model.add_design_var("pilot_disp", lower=param.lower, upper=param.upper,
+                             ref=_PILOT_REF)
+        model.add_design_var("alpha", lower=ALPHA_BOUNDS[0], upper=ALPHA_BOUNDS[1])
+        model.add_objective("CD_counts", ref=cd_ref)
+        model.add_constraint("CL", lower=CL_MIN)
+        return prob
+
+    def build_coarse(self):
+        """Return the coarse level's problem (driver and recorder attached)."""
+        prob = self._problem(self.coarse, "coarse")
+        prob.driver = self._driver("coarse", n_initial=self.budget.n_initial,
+                                   max_evaluations=self.budget.coarse_evaluations)
+        return prob
+
+    def build_fine(self):
+        """Return the fine level's problem (driver and recorder attached)."""
+        prob = self._problem(self.fine, "fine")
+        prob.driver = self._driver("fine", n_initial=0, max_evaluations=self.budget.fine_infill)
+        return prob
+
+    def _refine(self, coarse_result):
+        """Return the fine level's builder and map, bounds widened to the mapped samples."""
+        widened = self.fine.hold(self.mapping(coarse_result.x_model)[:, :self.fine.n_dv])
+        if widened:
+            _logger.warning("fine level: bounds of %s widened to hold the mapped coarse "
+                            "samples", widened)
+        return self.build_fine, self.mapping
+
+    # ------------------------------------------------------------------ runs
+    def run_levels(self):
+        """Run the coarse and the fine level.
+
+        Returns
+        -------
+        HierarchicalResult
+        """
+        with _openmdao_workdir(self._path("openmdao")):
+            return HierarchicalOptimization([self.build_coarse, self._refine]).run()
+
+    def baseline(self, evaluator):
+        """Return the baseline trimmed to ``CL = 0.5`` (a :meth:`WingEvaluator.evaluate` dict)."""
+        zero = np.zeros(evaluator.parameterization.n_dv)
+        alpha = evaluator.trim(zero, CL_MIN)
+        return evaluator.evaluate(zero, alpha, "baseline")
+
+    def run_reference(self, alpha0):
+        """SLSQP on the fine parameterization with the analytic totals, from the baseline.
+
+        Parameters
+        ----------
+        alpha0 : float
+            Starting angle of attack (the trimmed baseline's), degrees.
+
+        Returns
+        -------
+        dict
+            ``pilot_disp``, ``alpha``, ``success``, ``iterations``, ``model_evaluations``,
+            ``gradient_evaluations``, ``time``.
+        """
+        with _openmdao_workdir(self._path("openmdao")):
+            prob = self._problem(self.fine, "reference", cd_ref=_CD_REF)
+            prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=1e-9,
+                                                 maxiter=self.budget.reference_maxiter,
+                                                 disp=False)
+            path = self._path("reference.sql")
+            if os.path.exists(path):  # a reference interrupted earlier: deterministic, rerun
+                os.replace(path, self._path("reference.interrupted.sql"))
+            prob.driver.add_recorder(om.SqliteRecorder(path, record_viewer_data=False))
+            prob.setup()
+            prob.set_val("alpha", alpha0, units="deg")
+            t0 = time.perf_counter()
+            printed = io.StringIO()
+            with contextlib.redirect_stdout(printed):  # OpenMDAO prints SLSQP's verdict
+                prob.run_driver()
+            elapsed = time.perf_counter() - t0
+            _logger.info("gradient-based reference: %s", " ".join(printed.getvalue().split()))
+            res = prob.driver.result
+            out = {"pilot_disp": np.array(prob.get_val("pilot_disp")).tolist(),
+                   "alpha": float(np.ravel(prob.get_val("alpha", units="deg"))[0]),
+                   "success": bool(res.success), "iterations": int(res.iter_count),
+                   "model_evaluations": int(res.model_evals),
+                   "gradient_evaluations": int(res.deriv_evals), "time": elapsed}
+            prob.cleanup()
+        return out
+
+    def run(self):
+        """Run everything (or what a restart still misses) and return the raw results.
+
+        Returns
+        -------
+        dict
+            ``levels`` (HierarchicalResult), ``designs`` (evaluated table rows: baseline,
+            coarse, fine and, with the reference, gradient), ``reference`` (SLSQP record or
+            None), ``timings`` (s).
+        """
+        t0 = time.perf_counter()
+        evaluator = WingEvaluator(self.fine)
+        base = self.baseline(evaluator)
+        levels = self.run_levels()
+        t_levels = time.perf_counter() - t0
+        designs = [base]
+        for i, label in enumerate(("coarse", "fine")):
+            res = levels.levels[i]
+            if res.best_index is None:
+                _logger.warning("%s level: no feasible sample", label)
+                continue
+            best = res.design()
+            x, alpha = best["pilot_disp"], float(np.ravel(best["alpha"])[0])
+            if label == "coarse":
+                x = self.mapping(np.r_[x, alpha][None, :])[0, :self.fine.n_dv]
+            designs.append(evaluator.evaluate(x, alpha, label))
+        reference = None
+        if self.reference and self.budget.reference_maxiter > 0:
+            reference = self.manifest.get("reference")
+            if reference is None:
+                reference = self.run_reference(base["alpha"])
+                self.manifest["reference"] = reference
+                self._save_manifest()
+            designs.append(evaluator.evaluate(reference["pilot_disp"], reference["alpha"],
+                                              "gradient"))
+        self.manifest["complete"] = True
+        self._save_manifest()
+        return {"levels": levels, "designs": designs, "reference": reference,
+                "timings": {"levels": t_levels, "total": time.perf_counter() - t0}}
