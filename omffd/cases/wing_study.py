@@ -172,9 +172,8 @@ class WingStudy:
         driver.add_recorder(om.SqliteRecorder(path, record_viewer_data=False))
         return driver
 
-    def _problem(self, param, name, cd_ref=1.0):
-        prob = om.Problem(WingModel(parameterization=param), name=f"wing_{name}",
-                          reports=False)
+    def _problem(self, param, cd_ref=1.0):
+        prob = om.Problem(WingModel(parameterization=param), reports=False)
         model = prob.model
         model.add_design_var("pilot_disp", lower=param.lower, upper=param.upper,
                              ref=_PILOT_REF)
@@ -185,14 +184,14 @@ class WingStudy:
 
     def build_coarse(self):
         """Return the coarse level's problem (driver and recorder attached)."""
-        prob = self._problem(self.coarse, "coarse")
+        prob = self._problem(self.coarse)
         prob.driver = self._driver("coarse", n_initial=self.budget.n_initial,
                                    max_evaluations=self.budget.coarse_evaluations)
         return prob
 
     def build_fine(self):
         """Return the fine level's problem (driver and recorder attached)."""
-        prob = self._problem(self.fine, "fine")
+        prob = self._problem(self.fine)
         prob.driver = self._driver("fine", n_initial=0, max_evaluations=self.budget.fine_infill)
         return prob
 
@@ -236,7 +235,7 @@ class WingStudy:
             ``gradient_evaluations``, ``time``.
         """
         with _openmdao_workdir(self._path("openmdao")):
-            prob = self._problem(self.fine, "reference", cd_ref=_CD_REF)
+            prob = self._problem(self.fine, cd_ref=_CD_REF)
             prob.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", tol=1e-9,
                                                  maxiter=self.budget.reference_maxiter,
                                                  disp=False)

@@ -1,0 +1,131 @@
+import csv
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("openaerostruct")
+pytest.importorskip("meshio")
+
+import openmdao.api as om  # noqa: E402
+
+from omffd.cases import wing_run  # noqa: E402
+from omffd.cases.wing_budget import WingBudget  # noqa: E402
+from omffd.cases.wing_study import WingStudy  # noqa: E402
+from omffd.cli import main  # noqa: E402
+from omffd.opt.surrogate_driver import SurrogateDriver  # noqa: E402
+
+TINY = WingBudget("tiny", n_initial=6, coarse_infill=2, fine_infill=2, batch_size=2, n_start=1,
+                  infill_pop_size=12, infill_generations=4, sobol_samples=0,
+                  reference_maxiter=0)
+
+
+def _cases(path):
+    return om.CaseReader(str(path)).list_cases("driver", recurse=False, out_stream=None)
+
+
+def _table(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_path, capsys):
+    out = tmp_path / "wing"
+    assert main(["wing", "--budget", "quick", "--out", str(out), "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "| DLR-F4 baseline (trimmed) |" in printed and "Gradient-based" in printed
+    for name in ("table3.md", "table3.csv", "summary.json", "run.json", "fig21_history.png",
+                 "fig22_planform.png", "fig24_loading.png", "coarse.0.sql", "fine.0.sql",
+                 "reference.sql", "surfaces/baseline.vtu", "surfaces/coarse.vtu",
+                 "surfaces/fine.vtu", "surfaces/gradient.vtu"):
+        assert (out / name).is_file(), name
+    rows = _table(out / "table3.csv")
+    assert [r["design"].split()[0] for r in rows] == ["DLR-F4", "Coarser", "Finer", "Gradient-based"]
+    summary = json.loads((out / "summary.json").read_text())
+    budget = WingBudget.named("quick")
+    coarse_cases, fine_cases = _cases(out / "coarse.0.sql"), _cases(out / "fine.0.sql")
+    assert len(coarse_cases) == budget.coarse_evaluations
+    assert len(fine_cases) == budget.fine_infill
+    for row, entry in zip(rows, summary["table"]):
+        assert float(row["CD"]) == entry["CD"]                          # csv = json
+        assert abs(entry["volume_ratio"] - 1.0) <= 1e-10               # volume held
+        assert entry["CD"] == pytest.approx(entry["CDw"] + entry["CDv"] + entry["CDi"])
+    base, coarse, fine = summary["table"][:3]
+    assert base["CL"] == pytest.approx(0.5, abs=1e-9)
+    assert coarse["CL"] >= 0.5 - 1e-6 and fine["CL"] >= 0.5 - 1e-6
+    assert fine["CD"] <= coarse["CD"]            # the fine level starts from every coarse sample
+    # the coarse optimum re-evaluated through the fine parameterization is the recorded sample
+    reader = om.CaseReader(str(out / "coarse.0.sql"))
+    recorded = [reader.get_case(c) for c in coarse_cases]
+    best = min(float(c.get_objectives()["CD_counts"][0]) for c in recorded
+               if float(c.get_constraints()["CL"][0]) >= 0.5 - 1e-6)
+    assert coarse["CD"] == pytest.approx(best, rel=1e-10)
+    import meshio
+
+    mesh = meshio.read(out / "surfaces" / "gradient.vtu")
+    assert mesh.cells_dict["triangle"].shape[1] == 3 and "displacement" in mesh.point_data
+    # the folder is not overwritten, and a foreign non-empty folder is not used
+    assert main(["wing", "--budget", "quick", "--out", str(out)]) == 1
+    assert "already holds a wing run; continue it with --restart" in capsys.readouterr().err
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "mine.txt").write_text("keep")
+    assert main(["wing", "--budget", "quick", "--out", str(tmp_path / "other")]) == 1
+    assert "exists and is not empty" in capsys.readouterr().err
+    assert (tmp_path / "other" / "mine.txt").read_text() == "keep"
+
+
+def test_interrupted_run_restarts_to_the_same_table_evaluating_nothing_twice(tmp_path,
+                                                                             monkeypatch):
+    fresh = WingStudy(tmp_path / "a", TINY, seed=3, progress=False).run()
+    original = SurrogateDriver._evaluate
+    calls = {"n": 0}
+
+    def interrupted(self, xs):
+        calls["n"] += 1
+        if calls["n"] == 4:                       # in the middle of the Latin hypercube
+            raise KeyboardInterrupt
+        return original(self, xs)
+
+    monkeypatch.setattr(SurrogateDriver, "_evaluate", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        WingStudy(tmp_path / "b", TINY, seed=3, progress=False).run()
+    monkeypatch.setattr(SurrogateDriver, "_evaluate", original)
+    with pytest.raises(ValueError, match="has seed 3, not 4"):
+        WingStudy(tmp_path / "b", TINY, seed=4, restart=True)
+    again = WingStudy(tmp_path / "b", TINY, seed=3, restart=True, progress=False).run()
+    first = _cases(tmp_path / "b" / "coarse.0.sql")
+    second = _cases(tmp_path / "b" / "coarse.1.sql")
+    assert len(first) == 3 and len(first) + len(second) == TINY.coarse_evaluations
+    assert len(_cases(tmp_path / "b" / "fine.0.sql")) == TINY.fine_infill
+    for a, b in zip(fresh["designs"], again["designs"]):
+        assert a["name"] == b["name"]
+        for key in ("CD", "CDw", "CDv", "CDi", "CL", "alpha"):
+            assert a[key] == pytest.approx(b[key], rel=1e-12, abs=1e-12), (a["name"], key)
+    np.testing.assert_allclose(fresh["designs"][2]["pilot_disp"], again["designs"][2]["pilot_disp"])
+
+
+def test_cli_help_ctrl_c_and_input_errors(tmp_path, capsys, monkeypatch):
+    with pytest.raises(SystemExit) as exc:
+        main(["wing", "--help"])
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    for option in ("--budget", "--out", "--seed", "--restart", "--no-reference", "81 + 80 + 80",
+                   "table3.md", 'pip install "omffd[aero]"'):
+        assert option in text
+    assert main(["wing", "--seed", "-1", "--out", str(tmp_path / "x")]) == 1
+    assert "--seed must be a non-negative integer" in capsys.readouterr().err
+    assert main(["wing", "--restart", "--out", str(tmp_path / "none")]) == 1
+    assert "holds no wing run" in capsys.readouterr().err
+
+    def stop(self):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(WingStudy, "run", stop)
+    assert main(["wing", "--budget", "quick", "--out", str(tmp_path / "y")]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].endswith(
+        f"omffd wing --budget quick --seed 0 --out {tmp_path / 'y'} --restart")
+    monkeypatch.setattr(wing_run, "_importable", lambda name: name != "openaerostruct")
+    assert main(["wing", "--out", str(tmp_path / "z")]) == 1
+    assert 'openaerostruct not installed; the wing run needs the aero extra: pip install ' \
+           '"omffd[aero]"' in capsys.readouterr().err
