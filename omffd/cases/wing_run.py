@@ -123,7 +123,8 @@ def run(args):
 
     if args.seed < 0:
         return _fail(f"--seed must be a non-negative integer, got {args.seed}")
-    bar = not args.no_progress and _driver_has_progress()
+    # bars in a terminal; one log line per cycle otherwise (pipes, files, --no-progress)
+    bar = not args.no_progress and sys.stderr.isatty() and _driver_has_progress()
     handler = _configure_logging(bar)
     out = os.path.abspath(args.out)
     restart_hint = (f"omffd wing --budget {args.budget} --seed {args.seed} --out {args.out} "
