@@ -33,6 +33,9 @@ _COLUMNS = [("design", "Design", "{}"), ("volume_ratio", "Wing volume", "{:.4f}"
             ("CDv", "C_Dviscous, cts", "{:.1f}"), ("CDi", "C_Dinduced, cts", "{:.1f}"),
             ("alpha", "alpha, deg", "{:.3f}"), ("evaluations", "Evaluations", "{}")]
 _COLORS = {"baseline": "k", "coarse": "tab:blue", "fine": "tab:red", "gradient": "tab:green"}
+# a thick dashed coarse line stays visible when the fine optimum is the coarse one
+_STYLES = {"baseline": ("-", 1.2), "coarse": ("--", 2.4), "fine": ("-", 1.2),
+           "gradient": ("-.", 1.2)}
 
 
 def _atomic(path, write, mode="w"):
@@ -165,17 +168,18 @@ def _fig22(geometry, designs, path):
     for d in designs:
         s = geometry.surface_from_points(d["surface"])
         le, te, c = s[n - 1], s[0], _COLORS.get(d["name"], "0.3")
+        ls, lw = _STYLES.get(d["name"], ("-", 1.2))
         outline = np.concatenate([le, te[::-1], le[:1]])
-        top.plot(outline[:, 1], outline[:, 0], color=c, lw=1.2, label=d["name"])
-        front.plot(le[:, 1], le[:, 2], color=c, lw=1.2)
-        front.plot(te[:, 1], te[:, 2], color=c, lw=0.8, ls="--")
+        top.plot(outline[:, 1], outline[:, 0], color=c, lw=lw, ls=ls, label=d["name"])
+        front.plot(le[:, 1], le[:, 2], color=c, lw=lw, ls=ls)
+        front.plot(te[:, 1], te[:, 2], color=c, lw=0.6 * lw, ls=ls, alpha=0.6)
     top.invert_yaxis()
     top.set_aspect("equal")
     top.set_ylabel("x, m (flow downwards)")
     top.set_title("Fig. 22 analog: planform (top) and front view (bottom)")
     top.legend(fontsize=8)
     front.set_xlabel("y, m")
-    front.set_ylabel("z, m (LE solid, TE dashed)")
+    front.set_ylabel("z, m (LE; TE faint)")
     _savefig(fig, path)
     plt.close(fig)
 
@@ -186,8 +190,9 @@ def _fig24(designs, path):
     fig, (load, toc) = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
     for d in designs:
         c = _COLORS.get(d["name"], "0.3")
-        load.plot(d["eta"], d["loading"], "-", color=c, label=d["name"])
-        toc.plot(d["eta"], d["t_over_c"], "-", color=c)
+        ls, lw = _STYLES.get(d["name"], ("-", 1.2))
+        load.plot(d["eta"], d["loading"], ls=ls, lw=lw, color=c, label=d["name"])
+        toc.plot(d["eta"], d["t_over_c"], ls=ls, lw=lw, color=c)
     load.set_ylabel("c c_l / c_ref")
     load.set_title("Fig. 24 analog: spanwise loading and thickness (the vortex lattice has no "
                    "c_p)", fontsize=9)
