@@ -72,10 +72,10 @@ class WingModel(om.Group):
     >>> param = WingParameterization.coarse(WingGeometry.dlr_f4())
     >>> prob = om.Problem(WingModel(parameterization=param))
     >>> _ = prob.setup()
-    >>> prob.set_val("alpha", 0.0)
+    >>> prob.set_val("alpha", -0.74)                      # the baseline's trim for CL = 0.5
     >>> prob.run_model()
-    >>> 200 < float(prob.get_val("CD_counts")[0]) < 250
-    True
+    >>> round(float(prob.get_val("CL")[0]), 3), round(float(prob.get_val("CD_counts")[0]))
+    (0.5, 223)
     """
 
     def initialize(self):
