@@ -28,6 +28,9 @@ class WingBudget:
         Base sample of the significance (Sobol) analysis at the end of each level.
     reference_maxiter : int
         Iterations of the SLSQP reference (0 skips it).
+    fine_surrogate : {"KRG", "KPLS"}
+        Kriging model of the fine level (KPLS: 4 partial-least-squares components, far
+        cheaper to fit at 17 variables).
 
     Examples
     --------
@@ -45,9 +48,13 @@ class WingBudget:
     infill_generations: int = 100
     sobol_samples: int = 512
     reference_maxiter: int = 200
+    fine_surrogate: str = "KRG"
 
     def __post_init__(self):
         """Validate the counts."""
+        if self.fine_surrogate not in ("KRG", "KPLS"):
+            raise ValueError(f"budget fine_surrogate must be 'KRG' or 'KPLS', got "
+                             f"{self.fine_surrogate!r}")
         for key in ("n_initial", "coarse_infill", "fine_infill", "batch_size", "n_start",
                     "infill_pop_size", "infill_generations", "sobol_samples",
                     "reference_maxiter"):

@@ -192,7 +192,8 @@ class WingStudy:
     def build_fine(self):
         """Return the fine level's problem (driver and recorder attached)."""
         prob = self._problem(self.fine)
-        prob.driver = self._driver("fine", n_initial=0, max_evaluations=self.budget.fine_infill)
+        prob.driver = self._driver("fine", n_initial=0, max_evaluations=self.budget.fine_infill,
+                                   surrogate=self.budget.fine_surrogate)
         return prob
 
     def _refine(self, coarse_result):

@@ -40,7 +40,8 @@ def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_pat
                  "surfaces/fine.vtu", "surfaces/gradient.vtu"):
         assert (out / name).is_file(), name
     rows = _table(out / "table3.csv")
-    assert [r["design"].split()[0] for r in rows] == ["DLR-F4", "Coarser", "Finer", "Gradient-based"]
+    names = [r["design"].split()[0] for r in rows]
+    assert names == ["DLR-F4", "Coarser", "Finer", "Gradient-based"]
     summary = json.loads((out / "summary.json").read_text())
     budget = WingBudget.named("quick")
     coarse_cases, fine_cases = _cases(out / "coarse.0.sql"), _cases(out / "fine.0.sql")

@@ -1,0 +1,27 @@
+import pytest
+
+from omffd.cases.wing_budget import BUDGETS, WingBudget
+
+
+def test_named_budgets_and_the_paper_counts():
+    paper = WingBudget.named("paper")
+    assert (paper.n_initial, paper.coarse_infill, paper.fine_infill) == (81, 80, 80)
+    assert paper.coarse_evaluations == 161
+    assert sorted(BUDGETS) == ["default", "paper", "quick"]
+    for b in BUDGETS.values():
+        assert b.as_dict()["name"] == b.name
+    q, d = BUDGETS["quick"], BUDGETS["default"]
+    assert q.coarse_evaluations + q.fine_infill < d.coarse_evaluations + d.fine_infill
+
+
+def test_budget_errors_name_the_field():
+    with pytest.raises(ValueError, match="budget must be one of"):
+        WingBudget.named("huge")
+    with pytest.raises(ValueError, match="budget batch_size must be an integer >= 1"):
+        WingBudget("x", n_initial=10, coarse_infill=0, fine_infill=0, batch_size=0)
+    with pytest.raises(ValueError, match="n_initial must be >= 3"):
+        WingBudget("x", n_initial=2, coarse_infill=0, fine_infill=0)
+    with pytest.raises(ValueError, match="fine_surrogate must be 'KRG' or 'KPLS'"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, fine_surrogate="RBF")
+    with pytest.raises(ValueError, match="reference_maxiter must be an integer >= 0"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, reference_maxiter=1.5)
