@@ -73,9 +73,12 @@ class WingBudget:
         Parameters
         ----------
         name : {"quick", "default", "paper"}
-            ``paper``: the seed paper's counts (81 LHS + 80 coarse infill + 80 fine infill);
-            ``default``: reduced so the run ends within about 15 minutes on two cores;
-            ``quick``: a smoke run of well under a minute.
+            ``paper``: the seed paper's counts (81 LHS + 80 coarse infill + 80 fine infill)
+            with full effort (kriging ``KRG`` at both levels, 2 multistarts, NSGA-II 100 x
+            100, SLSQP up to 200 iterations); ``default``: the same counts with less effort
+            per cycle (one multistart, NSGA-II 60 x 50, ``KPLS`` at the 17-variable level,
+            SLSQP up to 100 iterations), so that the run ends within 15 minutes on two
+            cores; ``quick``: a smoke run of well under a minute.
 
         Returns
         -------
@@ -99,8 +102,8 @@ BUDGETS = {
     "quick": WingBudget("quick", n_initial=12, coarse_infill=4, fine_infill=4, batch_size=4,
                         n_start=1, infill_pop_size=24, infill_generations=10, sobol_samples=64,
                         reference_maxiter=4),
-    "default": WingBudget("default", n_initial=45, coarse_infill=40, fine_infill=40,
+    "default": WingBudget("default", n_initial=81, coarse_infill=80, fine_infill=80,
                           batch_size=4, n_start=1, infill_pop_size=60, infill_generations=50,
-                          sobol_samples=256, reference_maxiter=100),
+                          sobol_samples=256, reference_maxiter=100, fine_surrogate="KPLS"),
     "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80),
 }

@@ -22,9 +22,10 @@ variables) that starts from every coarse sample mapped, not re-run, plus its own
 a gradient-based reference (SLSQP with analytic derivatives) on the fine level.
 
 Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations):
-  quick    12 +  4 +  4, SLSQP  4   (under a minute; what the test suite runs)
-  default  45 + 40 + 40, SLSQP 100  (about 15 minutes on two cores)
-  paper    81 + 80 + 80, SLSQP 200  (the seed paper's counts)
+  quick    12 +  4 +  4, SLSQP   4  (under a minute; what the test suite runs)
+  default  81 + 80 + 80, SLSQP 100  (the paper's counts, lighter kriging and infill
+                                     searches: within 15 minutes on two cores)
+  paper    81 + 80 + 80, SLSQP 200  (the paper's counts, full effort: about an hour)
 """
 
 _EPILOG = """\
