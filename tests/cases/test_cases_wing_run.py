@@ -106,13 +106,13 @@ def test_interrupted_run_restarts_to_the_same_table_evaluating_nothing_twice(tmp
 
 
 def test_cli_help_ctrl_c_and_input_errors(tmp_path, capsys, monkeypatch):
-    with pytest.raises(SystemExit) as exc:
-        main(["wing", "--help"])
-    assert exc.value.code == 0
+    assert main(["wing", "--help"]) == 0
     text = capsys.readouterr().out
     for option in ("--budget", "--out", "--seed", "--restart", "--no-reference", "81 + 80 + 80",
                    "table3.md", 'pip install "omffd[aero]"'):
         assert option in text
+    assert main(["wing", "--budget", "huge"]) == 2                  # a usage error
+    assert "invalid choice: 'huge'" in capsys.readouterr().err
     assert main(["wing", "--seed", "-1", "--out", str(tmp_path / "x")]) == 1
     assert "--seed must be a non-negative integer" in capsys.readouterr().err
     assert main(["wing", "--restart", "--out", str(tmp_path / "none")]) == 1
