@@ -16,9 +16,9 @@ nor OpenAeroStruct until a model is built.
   :class:`~omffd.aero.reference_coefficients_comp.ReferenceCoefficientsComp`: its components.
 """
 
-import importlib
+from omffd._lazy import lazy_namespace
 
-_LAZY = {
+__all__, __getattr__, __dir__ = lazy_namespace(__name__, {
     "ReferenceCoefficientsComp": "omffd.aero.reference_coefficients_comp",
     "VLMMeshComp": "omffd.aero.vlm_mesh_comp",
     "VLMSurfaceMap": "omffd.aero.vlm_surface_map",
@@ -26,18 +26,4 @@ _LAZY = {
     "WingModel": "omffd.aero.wing_model",
     "WingParameterization": "omffd.aero.wing_parameterization",
     "import_openaerostruct": "omffd.aero.wing_model",
-}
-
-__all__ = sorted(_LAZY)
-
-
-def __getattr__(name):
-    """Import the public names on first use."""
-    if name in _LAZY:
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'omffd.aero' has no attribute {name!r}")
-
-
-def __dir__():
-    """List the public names."""
-    return __all__
+})

@@ -104,7 +104,7 @@ class WingModel(om.Group):
         vmap = VLMSurfaceMap(geo.n_chord, geo.n_span, geo.n_vlm_chord)
         volume = VolumeConstraint(geo.points, geo.triangles)
         self.add_subsystem("ffd", FFDGroup(
-            lattice=param.lattice, manipulation=param.manipulation, dv_mask=param.dv_mask,
+            space=param.lattice, manipulation=param.manipulation, dv_mask=param.dv_mask,
             points={"surface": geo.points}, geometry={"volume_ratio": volume},
             normalize_geometry=True, units="m"), promotes=["pilot_disp", "volume_ratio"])
         self.add_subsystem("vlm", VLMMeshComp(surface_map=vmap, points=geo.points))
