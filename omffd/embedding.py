@@ -13,10 +13,13 @@ from abc import ABC, abstractmethod
 import numpy as np
 from scipy.sparse.linalg import LinearOperator
 
+from omffd._properties import FixedOptions, read_only
+from omffd._validation import float_array
+
 __all__ = ["BaseEmbedding"]
 
 
-class BaseEmbedding(ABC):
+class BaseEmbedding(FixedOptions, ABC):
     """Points embedded in a deformation space, moved by ``dx = b dP`` (Eqs. (3), (15)).
 
     Subclasses store ``b`` in their own form and implement :meth:`_displacement`,
@@ -41,24 +44,32 @@ class BaseEmbedding(ABC):
     Attributes
     ----------
     space : Lattice or RBFSpace
-        As above.
+        As above (read-only, as every attribute).
     points, params : (N, dim) ndarray
-        As above (read-only).
+        As above (read-only arrays).
     inside : (N,) bool ndarray
-        As above (read-only).
+        As above (read-only array).
     n_outside : int
         Number of points that do not move.
+    blending : scipy.sparse.csr_matrix
+        (Subclasses) the blending matrix, whose arrays are read-only.
     """
 
+    space = read_only("_space", "Lattice or RBFSpace: The space that embeds the points.")
+    points = read_only("_points", "(N, dim) ndarray: Original coordinates (read-only).")
+    params = read_only("_params", "(N, dim) ndarray: Parametric coordinates (read-only).")
+    inside = read_only("_inside", "(N,) bool ndarray: Which points move (read-only).")
+    n_outside = read_only("_n_outside", "int: Number of points that do not move.")
+
     def __init__(self, space, points, params, inside, copy=True):
-        self.space = space
-        self.points = np.array(points, dtype=float, copy=copy or None)
-        self.params = (self.points if params is points
-                       else np.array(params, dtype=float, copy=copy or None))
-        self.inside = np.array(inside, dtype=bool, copy=copy or None)
-        for a in (self.points, self.params, self.inside):
+        self._space = space
+        self._points = np.array(points, dtype=float, copy=copy or None)
+        self._params = (self._points if params is points
+                        else np.array(params, dtype=float, copy=copy or None))
+        self._inside = np.array(inside, dtype=bool, copy=copy or None)
+        for a in (self._points, self._params, self._inside):
             a.setflags(write=False)
-        self.n_outside = int(self.inside.size - np.count_nonzero(self.inside))
+        self._n_outside = int(self._inside.size - np.count_nonzero(self._inside))
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -116,10 +127,8 @@ class BaseEmbedding(ABC):
         (n, dim) ndarray
             ``dP`` itself if it is already a float array (never modified).
         """
-        dP = np.asarray(dP, dtype=float)
         want = (self.space.n, self.space.dim)
-        if dP.shape != want:
-            raise ValueError(f"dP must have shape (n, dim) = {want}, got {dP.shape}")
+        dP = float_array(dP, "dP", want, f"(n, dim) = {want}")
         if not np.isfinite(dP).all():
             raise ValueError("dP must be finite")
         return dP
@@ -136,7 +145,7 @@ class BaseEmbedding(ABC):
         -------
         (N, k) ndarray
         """
-        v = np.asarray(v, dtype=float)
+        v = float_array(v, "v")
         if v.ndim != 2 or v.shape[0] != self.n_points:
             raise ValueError(f"v must have shape (N, k) with N = {self.n_points}, got {v.shape}")
         return v

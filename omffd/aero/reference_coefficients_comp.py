@@ -74,14 +74,30 @@ class ReferenceCoefficientsComp(om.ExplicitComponent):
         return out
 
     def compute(self, inputs, outputs):
-        """Rescale."""
+        """Rescale.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        outputs : Vector
+            Unscaled output values, set here.
+        """
         r = inputs["S_ref"] / inputs["S_ref_total"]
         for out, ins in self._dependence().items():
             scale = COUNTS if out.endswith("_counts") else 1.0
             outputs[out] = scale * r * sum(inputs[n] for n in ins)
 
     def compute_partials(self, inputs, partials):
-        """Exact partials (products and quotients)."""
+        """Exact partials (products and quotients).
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        partials : Jacobian
+            Sub-jacobians, set here.
+        """
         s, s0 = inputs["S_ref"], inputs["S_ref_total"]
         for out, ins in self._dependence().items():
             scale = COUNTS if out.endswith("_counts") else 1.0

@@ -73,12 +73,28 @@ class VLMMeshComp(om.ExplicitComponent):
         self.declare_partials("t_over_c", "surface", rows=self._rows, cols=self._cols)
 
     def compute(self, inputs, outputs):
-        """Map the surface."""
+        """Map the surface.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        outputs : Vector
+            Unscaled output values, set here.
+        """
         vmap, pts = self.options["surface_map"], inputs["surface"]
         outputs["mesh"] = vmap.mesh(pts)
         outputs["t_over_c"] = vmap.thickness_to_chord(pts)
 
     def compute_partials(self, inputs, partials):
-        """Exact thickness-to-chord partials at the current surface."""
+        """Exact thickness-to-chord partials at the current surface.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        partials : Jacobian
+            Sub-jacobians, set here.
+        """
         jac = self.options["surface_map"].thickness_to_chord_jacobian(inputs["surface"])
         partials["t_over_c", "surface"] = np.asarray(jac[self._rows, self._cols]).ravel()

@@ -121,7 +121,18 @@ class VLMSurfaceMap:
         return gap[arg, j], t, chord_vec, c, arg
 
     def station_thickness_to_chord(self, points):
-        """Thickness-to-chord ratio of every spanwise station, root to tip, (n_span,)."""
+        """Thickness-to-chord ratio of every spanwise station.
+
+        Parameters
+        ----------
+        points : (M, 3) array_like
+            Surface nodes.
+
+        Returns
+        -------
+        (n_span,) ndarray
+            Root to tip.
+        """
         _, t, _, c, _ = self._station_parts(self._check(points))
         return t / c
 

@@ -10,12 +10,11 @@ result atomically.
 
 Examples
 --------
->>> import os, tempfile
+>>> import os
 >>> from omffd.io import write_plot3d
 >>> from omffd.mesh.airfoil_mesh import airfoil_omesh
->>> folder = tempfile.mkdtemp()
->>> write_plot3d(os.path.join(folder, "omesh.xyz"), [airfoil_omesh(ni=41, nj=11)])
->>> case = os.path.join(folder, "case.toml")
+>>> write_plot3d("omesh.xyz", [airfoil_omesh(ni=41, nj=11)])
+>>> case = "case.toml"
 >>> with open(case, "w") as f:
 ...     _ = f.write('''
 ... [mesh]
@@ -36,6 +35,7 @@ Examples
 (True, 'omesh_deformed.xyz')
 """
 
+import contextlib
 import os
 import pathlib
 import sys
@@ -119,6 +119,22 @@ def _read_centres(path, where):
     return pts
 
 
+@contextlib.contextmanager
+def _overflow_is_an_error(source):
+    """Turn a floating-point overflow anywhere in the block into one ValueError.
+
+    Numpy's overflow warnings (in the solve, the deformation, the cell quality of the
+    deformed mesh, the report) become an error raised before anything is written.
+    """
+    try:
+        with np.errstate(over="raise"):
+            yield
+    except FloatingPointError as err:
+        raise ValueError(f"{source}: the deformation overflows ({err}): pilots very close "
+                         "together are pulled apart, or the displacements are far too "
+                         "large; nothing was written") from None
+
+
 class DeformCase:
     """A validated deformation case.
 
@@ -141,8 +157,8 @@ class DeformCase:
         The report of the last :meth:`run`.
     """
 
-    def __init__(self, path, source, data, values, space_kind, dim, space_points):
-        self.path, self.source, self._data, self.values = path, source, data, values
+    def __init__(self, path, source, values, space_kind, dim, space_points):
+        self.path, self.source, self.values = path, source, values
         self.space_kind, self.dim, self.space_points = space_kind, dim, space_points
         self.input = self.file("mesh", "input")
         self.report = {}
@@ -180,7 +196,7 @@ class DeformCase:
         kind = check_space(data, values, source)
         dim, space_points = _resolve_space(kind, values, source, path.parent)
         values = SCHEMA.check(data, source, dim=dim)
-        case = cls(path, source, data, values, kind, dim, space_points)
+        case = cls(path, source, values, kind, dim, space_points)
         shape = case._shape()
         n = int(np.prod(shape)) if shape is not None else len(space_points)
         check_rules(data, values, source, dim, shape=shape, n=n)
@@ -221,7 +237,19 @@ class DeformCase:
 
     # ------------------------------------------------------------------ output
     def output_path(self, in_place=False):
-        """Where the deformed mesh goes (the input when ``in_place``)."""
+        """Return where the deformed mesh goes (the input when ``in_place``).
+
+        Parameters
+        ----------
+        in_place : bool
+            Whether the input is overwritten (``--in-place``).
+
+        Returns
+        -------
+        pathlib.Path
+            ``[mesh] output`` relative to the case file's folder, by default
+            ``<input stem>_deformed<input suffix>`` next to the input.
+        """
         if in_place:
             return self.input
         out = self.values["mesh"]["output"]
@@ -338,40 +366,40 @@ class DeformCase:
         mesh = CaseMesh.read(self.input)
         points = mesh.points_in(self.dim)
         mesh.check_output(out, self.dim)
-        say(2, _STEPS, "full mode: space, energy, constraints, factorization")
-        t0 = time.perf_counter()
-        space = build_space(self)
-        dm = build_manipulation(self, space, mesh, points)
-        dX = np.array([p["displacement"] for p in self.values["pilots"]], dtype=float)
-        say(3, _STEPS, f"embedding {points.shape[0]} points")
-        emb = space.embed(points)
-        full = time.perf_counter() - t0
-        say(4, _STEPS, "skip mode: solve and deform")
-        t0 = time.perf_counter()
-        with np.errstate(all="ignore"):  # overflow is checked below, with a clear message
-            dP = solve(self, dm, dX)
-            new = emb.deform(dP)
-        skip = time.perf_counter() - t0
-        if not (np.all(np.isfinite(dP)) and np.all(np.isfinite(new))):
-            raise ValueError(f"{self.source}: the deformation overflows (non-finite "
-                             "displacements): pilots very close together are pulled apart, "
-                             "or the displacements are far too large; nothing was written")
-        before, after = mesh.quality(points), mesh.quality(new)
-        n_inv = 0
-        for b, a in zip(before, after):  # a mesh of clockwise cells has negative Jacobians
-            sign = np.sign(np.median(b.jacobian)) or 1.0
-            n_inv += max(int(np.count_nonzero(sign * a.jacobian <= 0)
-                             - np.count_nonzero(sign * b.jacobian <= 0)), 0)
-        self.report = {
-            "input": str(self.input), "output": str(out), "points": int(points.shape[0]),
-            "outside_space": int(emb.n_outside), "pilot_rmse": float(dm.pilot_rmse(dX, dP)),
-            "full_mode_s": full, "skip_mode_s": skip,
-            "iterations": (len(dm.history) if self.values["manipulation"]["method"]
-                           == "corotational" else None),
-            "new_inverted_cells": int(n_inv),
-            "quality_before": [r.summary() for r in before],
-            "quality_after": [r.summary() for r in after],
-        }
+        with _overflow_is_an_error(self.source):
+            say(2, _STEPS, "full mode: space, energy, constraints, factorization")
+            t0 = time.perf_counter()
+            space = build_space(self)
+            dm = build_manipulation(self, space, mesh, points)
+            dX = np.array([p["displacement"] for p in self.values["pilots"]], dtype=float)
+            say(3, _STEPS, f"embedding {points.shape[0]} points")
+            emb = space.embed(points)
+            full = time.perf_counter() - t0
+            say(4, _STEPS, "skip mode: solve and deform")
+            t0 = time.perf_counter()
+            with np.errstate(all="ignore"):  # checked below, by value
+                dP = solve(self, dm, dX)
+                new = emb.deform(dP)
+            skip = time.perf_counter() - t0
+            if not (np.all(np.isfinite(dP)) and np.all(np.isfinite(new))):
+                raise FloatingPointError("non-finite displacements")
+            before, after = mesh.quality(points), mesh.quality(new)
+            n_inv = 0
+            for b, a in zip(before, after):  # a mesh of clockwise cells has negative Jacobians
+                sign = np.sign(np.median(b.jacobian)) or 1.0
+                n_inv += max(int(np.count_nonzero(sign * a.jacobian <= 0)
+                                 - np.count_nonzero(sign * b.jacobian <= 0)), 0)
+            self.report = {
+                "input": str(self.input), "output": str(out), "points": int(points.shape[0]),
+                "outside_space": int(emb.n_outside),
+                "pilot_rmse": float(dm.pilot_rmse(dX, dP)),
+                "full_mode_s": full, "skip_mode_s": skip,
+                "iterations": (len(dm.history) if self.values["manipulation"]["method"]
+                               == "corotational" else None),
+                "new_inverted_cells": int(n_inv),
+                "quality_before": [r.summary() for r in before],
+                "quality_after": [r.summary() for r in after],
+            }
         if n_inv and strict:
             raise ValueError(f"the deformation inverts {n_inv} cells (--strict); nothing "
                              "was written")

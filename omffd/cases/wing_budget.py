@@ -94,7 +94,13 @@ class WingBudget:
         return self.n_initial + self.coarse_infill
 
     def as_dict(self):
-        """Return the fields as a dict (for ``summary.json``)."""
+        """Return the fields as a dict (for ``summary.json``).
+
+        Returns
+        -------
+        dict
+            Field name to value.
+        """
         return asdict(self)
 
 

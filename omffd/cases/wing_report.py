@@ -85,7 +85,18 @@ def table_rows(result):
 
 
 def table_markdown(rows):
-    """Format rows of :func:`table_rows` as a Markdown table (str)."""
+    """Format rows as a Markdown table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From :func:`table_rows`.
+
+    Returns
+    -------
+    str
+        A header, a rule and one line per row.
+    """
     head = "| " + " | ".join(c[1] for c in _COLUMNS) + " |"
     rule = "|" + "|".join("---" if c[0] == "design" else "---:" for c in _COLUMNS) + "|"
     body = ["| " + " | ".join(fmt.format(r[key]) for key, _, fmt in _COLUMNS) + " |"

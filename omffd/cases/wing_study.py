@@ -183,14 +183,26 @@ class WingStudy:
         return prob
 
     def build_coarse(self):
-        """Return the coarse level's problem (driver and recorder attached)."""
+        """Return the coarse level's problem.
+
+        Returns
+        -------
+        openmdao.api.Problem
+            The 9-variable problem, its SurrogateDriver and recorder attached (not set up).
+        """
         prob = self._problem(self.coarse)
         prob.driver = self._driver("coarse", n_initial=self.budget.n_initial,
                                    max_evaluations=self.budget.coarse_evaluations)
         return prob
 
     def build_fine(self):
-        """Return the fine level's problem (driver and recorder attached)."""
+        """Return the fine level's problem.
+
+        Returns
+        -------
+        openmdao.api.Problem
+            The 17-variable problem, its SurrogateDriver and recorder attached (not set up).
+        """
         prob = self._problem(self.fine)
         prob.driver = self._driver("fine", n_initial=0, max_evaluations=self.budget.fine_infill,
                                    surrogate=self.budget.fine_surrogate)
@@ -216,7 +228,18 @@ class WingStudy:
             return HierarchicalOptimization([self.build_coarse, self._refine]).run()
 
     def baseline(self, evaluator):
-        """Return the baseline trimmed to ``CL = 0.5`` (a :meth:`WingEvaluator.evaluate` dict)."""
+        """Return the baseline trimmed to ``CL = 0.5``.
+
+        Parameters
+        ----------
+        evaluator : WingEvaluator
+            The evaluator of the level to use (zero pilot displacements).
+
+        Returns
+        -------
+        dict
+            As :meth:`WingEvaluator.evaluate`, named ``"baseline"``.
+        """
         zero = np.zeros(evaluator.parameterization.n_dv)
         alpha = evaluator.trim(zero, CL_MIN)
         return evaluator.evaluate(zero, alpha, "baseline")

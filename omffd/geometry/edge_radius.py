@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 from omffd.geometry.thickness_grid import _polyline
 
@@ -13,6 +14,13 @@ def circle_radius(a, b, c, grad=False):
     """Radius of the circle through three points (rows of (K, 3) arrays), and its gradient.
 
     ``R = |u| |v| |u - v| / (2 |u x v|)`` with ``u = b - a``, ``v = c - a``.
+
+    Parameters
+    ----------
+    a, b, c : (K, 3) ndarray
+        The three points of each circle.
+    grad : bool
+        Also return the gradient.
 
     Returns
     -------
@@ -33,7 +41,7 @@ def circle_radius(a, b, c, grad=False):
     return r, np.stack([-(db + dc), db, dc], axis=1)
 
 
-class EdgeRadius:
+class EdgeRadius(ConstraintFunction):
     """Radius proxies of a leading (or trailing) edge at ``n_span`` stations.
 
     At each station of the ``edge`` polyline the line towards the ``opposite`` polyline
@@ -95,12 +103,34 @@ class EdgeRadius:
         self.points.setflags(write=False)
 
     def value(self, x):
-        """Radii (K,) for point coordinates ``x`` (3 K, 3)."""
+        """Return the radii at the point coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (3 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K,) ndarray
+            One radius per station.
+        """
         x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
         return circle_radius(x[0], x[1], x[2])
 
     def gradient(self, x):
-        """Sparse (K, 9 K) derivative of :meth:`value` with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (3 K, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (K, 9 K) scipy.sparse.csr_matrix
+            Sparse.
+        """
         x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
         _, dr = circle_radius(x[0], x[1], x[2], grad=True)
         k = np.arange(self.size)

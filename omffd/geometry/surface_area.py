@@ -3,13 +3,14 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import check_triangulation
 from omffd.geometry.reference_axis import axis_index
 
 __all__ = ["SurfaceArea"]
 
 
-class SurfaceArea:
+class SurfaceArea(ConstraintFunction):
     """Wetted area ``sum_t |n_t| / 2`` or projected area of a triangulation.
 
     With ``axis`` the area is projected on the plane normal to that axis, counting the
@@ -45,14 +46,36 @@ class SurfaceArea:
         return e1, e2, np.cross(e1, e2)
 
     def value(self, x):
-        """Area, shape (1,), for vertex coordinates ``x`` (M, 3)."""
+        """Return the (wetted or projected) area at the vertex coordinates ``x``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1,) ndarray
+            The area.
+        """
         _, _, n = self._normals(x)
         if self.axis is None:
             return np.array([np.linalg.norm(n, axis=1).sum() / 2.0])
         return np.array([np.maximum(n[:, self.axis], 0.0).sum() / 2.0])
 
     def gradient(self, x):
-        """Sparse (1, 3 M) derivative with respect to ``x.ravel()``."""
+        """Return the derivative of :meth:`value` with respect to ``x.ravel()``.
+
+        Parameters
+        ----------
+        x : (M, 3) array_like
+            Coordinates of :attr:`points` (deformed or not).
+
+        Returns
+        -------
+        (1, 3 M) scipy.sparse.csr_matrix
+            Sparse.
+        """
         e1, e2, n = self._normals(x)
         if self.axis is None:
             m = n / np.linalg.norm(n, axis=1)[:, None]
