@@ -6,7 +6,10 @@
 - :mod:`omffd.cases.deform_space`: the space and manipulation a case builds;
 - :mod:`omffd.cases.case_schema`, :mod:`omffd.cases.case_type`: the schema machinery
   (:class:`CaseSchema`, :class:`CaseType` and the value types);
-- :mod:`omffd.cases.case_mesh`: :class:`CaseMesh`, a mesh file read, measured and written.
+- :mod:`omffd.cases.case_mesh`: :class:`CaseMesh`, a mesh file read, measured and written;
+- :mod:`omffd.cases.wing_study`: :class:`WingStudy`, the Section V hierarchical wing drag
+  minimization (``omffd wing``), with its :class:`WingBudget`, :class:`WingEvaluator` and
+  report (:func:`write_report`, :func:`table_rows`, :func:`table_markdown`).
 
 Every public name is importable from here; modules are imported on first use.
 """
@@ -23,6 +26,10 @@ _MODULES = {
     "omffd.cases.deform_case": ("DeformCase",),
     "omffd.cases.deform_schema": ("SCHEMA", "check_rules", "check_space"),
     "omffd.cases.deform_space": ("build_manipulation", "build_space", "solve"),
+    "omffd.cases.wing_budget": ("WingBudget",),
+    "omffd.cases.wing_evaluator": ("WingEvaluator",),
+    "omffd.cases.wing_report": ("table_markdown", "table_rows", "write_report"),
+    "omffd.cases.wing_study": ("WingStudy",),
 }
 _LAZY = {name: module for module, names in _MODULES.items() for name in names}
 
