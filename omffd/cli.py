@@ -35,6 +35,7 @@ __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 SUBCOMMANDS = (
     "omffd.cli:add_demo",
     "omffd.cli:add_deform",
+    "omffd.cases.wing_run:add_parser",
 )
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
