@@ -54,7 +54,9 @@ def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_pat
     base, coarse, fine = summary["table"][:3]
     assert base["CL"] == pytest.approx(0.5, abs=1e-9)
     assert coarse["CL"] >= 0.5 - 1e-6 and fine["CL"] >= 0.5 - 1e-6
-    assert fine["CD"] <= coarse["CD"]            # the fine level starts from every coarse sample
+    # the fine level starts from every coarse sample: no worse, up to the round-off of the
+    # same geometry built through the finer parameterization
+    assert fine["CD"] <= coarse["CD"] * (1.0 + 1e-12)
     # the coarse optimum re-evaluated through the fine parameterization is the recorded sample
     reader = om.CaseReader(str(out / "coarse.0.sql"))
     recorded = [reader.get_case(c) for c in coarse_cases]
