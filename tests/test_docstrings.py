@@ -16,7 +16,8 @@ import pytest
 validate = pytest.importorskip("numpydoc.validate").validate
 
 PACKAGES = ["omffd.cases", "omffd.geometry", "omffd.mphys", "omffd.io", "omffd.basis",
-            "omffd.mesh"]
+            "omffd.mesh", "omffd.lattice", "omffd.manipulation", "omffd.rbf", "omffd.om",
+            "omffd.parallel", "omffd.embedding", "omffd.space"]
 CODES = {"PR01", "PR02", "RT01"}
 
 
@@ -31,11 +32,18 @@ def _returns_a_value(func):
     return False
 
 
-def _public_callables(package):
+def _modules(package):
+    """The module ``package`` names, or every module of the package and its subpackages."""
     pkg = importlib.import_module(package)
-    for info in pkgutil.iter_modules(pkg.__path__):
-        name = f"{package}.{info.name}"
-        module = importlib.import_module(name)
+    if not hasattr(pkg, "__path__"):
+        yield package, pkg
+        return
+    for info in pkgutil.walk_packages(pkg.__path__, prefix=f"{package}."):
+        yield info.name, importlib.import_module(info.name)
+
+
+def _public_callables(package):
+    for name, module in _modules(package):
         for public in getattr(module, "__all__", ()):
             obj = getattr(module, public)
             if getattr(obj, "__module__", None) != name:

@@ -6,7 +6,21 @@ __all__ = ["map_and_jacobian", "outer", "tensor_functions"]
 
 
 def outer(arrs, out=None):
-    """Row-wise outer product of (N, w_d) arrays, flattened in C order to (N, prod w_d)."""
+    """Row-wise outer product of (N, w_d) arrays, flattened in C order to (N, prod w_d).
+
+    Parameters
+    ----------
+    arrs : sequence of (N, w_d) ndarray
+        The 1-D factors, at least two, one per direction.
+    out : (N, prod w_d) ndarray, optional
+        Where to write the product (a C-contiguous float array); a new one if omitted.
+
+    Returns
+    -------
+    (N, prod w_d) ndarray
+        ``out[i, C-index(a, b, ...)] = arrs[0][i, a] * arrs[1][i, b] * ...``; ``out`` itself
+        when given.
+    """
     acc = arrs[0]
     for a in arrs[1:-1]:
         acc = (acc[:, :, None] * a[:, None, :]).reshape(acc.shape[0], -1)

@@ -179,7 +179,15 @@ class GeometryComp(om.ExplicitComponent):
             self._updated_at = geo.revision
 
     def compute(self, inputs, outputs):
-        """Deform every point set and evaluate every constraint."""
+        """Deform every point set and evaluate every constraint.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values: the geometry's variables (and coordinates given as inputs).
+        outputs : Vector
+            Unscaled outputs, written: deformed point sets and constraint values.
+        """
         self._sync(inputs)
         geo = self.geometry
         for name in geo.point_sets:
@@ -207,7 +215,19 @@ class GeometryComp(om.ExplicitComponent):
         return lin["grad"][name]
 
     def compute_jacvec_product(self, inputs, d_inputs, d_outputs, mode):
-        """Exact products: forward ``J v`` or reverse ``J^T v``."""
+        """Exact products: forward ``J v`` or reverse ``J^T v``.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Unscaled input values.
+        d_inputs : Vector
+            Input derivatives (read in fwd, accumulated in rev).
+        d_outputs : Vector
+            Output derivatives (accumulated in fwd, read in rev).
+        mode : {"fwd", "rev"}
+            Derivative direction.
+        """
         self._sync(inputs)
         geo = self.geometry
         names = [k for k in geo.variables if k in d_inputs]

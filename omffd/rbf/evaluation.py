@@ -50,7 +50,18 @@ class KernelRows:
     gradients: list | None
 
     def unsorted(self, matrix):
-        """Return ``matrix`` (sorted rows) with its rows in the original point order."""
+        """Return ``matrix`` (sorted rows) with its rows in the original point order.
+
+        Parameters
+        ----------
+        matrix : (N, n) scipy.sparse.csr_matrix
+            Rows in the sorted order of :attr:`order`.
+
+        Returns
+        -------
+        (N, n) scipy.sparse.csr_matrix
+            The same rows, row ``i`` for point ``i`` of the caller's order.
+        """
         inv = np.empty_like(self.order)
         inv[self.order] = np.arange(self.order.size)
         return matrix[inv]
