@@ -79,19 +79,28 @@ def main():
     out["storage"] = emb.storage  # factored: the CSR is above Embedding.csr_budget
 
     # the scipy CSR blending matrix, built on request (issue 9: built directly, int32)
+    # on a fresh embedding each time (a built CSR is kept): the first build touches fresh
+    # memory; a zero budget keeps a small N from assembling it at construction
+    del emb
     times, cpu = [], []
+    budget, omffd.Embedding.csr_budget = omffd.Embedding.csr_budget, 0
     for _ in range(2):
-        emb._csr = emb._csr_blocks = csr = None  # built again: the first touches fresh memory
+        csr = None
+        emb = lat.embed(pts)
+        if emb.storage != "factored":
+            raise RuntimeError("the embedding assembled its CSR at construction")
         t0, c0 = time.perf_counter(), time.process_time()
         csr = emb.blending
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
+        del emb
+    omffd.Embedding.csr_budget = budget
     out["blending_csr_first_s"], out["blending_csr_s"] = times
     out["blending_csr_cpu_s"] = cpu  # both threads, page faults included
     out["blending_csr_mb"] = (csr.data.nbytes + csr.indices.nbytes + csr.indptr.nbytes) / 2**20
     out["blending_index_dtype"] = str(csr.indices.dtype)
     out["peak_memory_with_csr_mb"] = _peak_mb()
-    del emb, dm, energy, pts, csr
+    del dm, energy, pts, csr
 
     cp = lat.control_points.copy()
     x, y, z = cp[..., 0], cp[..., 1], cp[..., 2]

@@ -60,6 +60,7 @@ class FFDGroup(om.Group):
     def __init__(self, **kwargs):
         rename_deprecated(kwargs, "lattice", "space", "FFDGroup")
         super().__init__(**kwargs)
+        self._pilot_to_lattice = None  # the PilotToLatticeComp, added in setup
 
     def initialize(self):
         """Declare the options."""
@@ -103,10 +104,10 @@ class FFDGroup(om.Group):
             build = {k: opt[k] for k in BUILD_OPTIONS}
         else:
             build = {}
-        self.add_subsystem("pilot_to_lattice",
-                           PilotToLatticeComp(manipulation=dm, dv_mask=opt["dv_mask"],
-                                              units=opt["units"], **build),
-                           promotes=["pilot_disp", "lattice_disp"])
+        self._pilot_to_lattice = self.add_subsystem(
+            "pilot_to_lattice", PilotToLatticeComp(manipulation=dm, dv_mask=opt["dv_mask"],
+                                                   units=opt["units"], **build),
+            promotes=["pilot_disp", "lattice_disp"])
         for name, pts in opt["points"].items():
             self.add_subsystem(f"lattice_to_{name}",
                                LatticeToMeshComp(space=space, points={name: pts},
@@ -120,13 +121,20 @@ class FFDGroup(om.Group):
                                           units=opt["units"])
             self.add_subsystem("geometry", comp, promotes=["lattice_disp"] + list(opt["geometry"]))
 
+    def _pilot_comp(self, what):
+        comp = self._pilot_to_lattice
+        if comp is None:
+            raise RuntimeError(f"{self.msginfo}: {what} is known after setup: call "
+                               "prob.setup() first")
+        return comp
+
     @property
     def manipulation(self):
         """The manipulation in use (after setup)."""
-        return self._get_subsystem("pilot_to_lattice").manipulation
+        return self._pilot_comp("manipulation").manipulation
 
     @property
     def dv_index(self):
         """(k, 2) int ndarray: ``(pilot, component)`` of each entry of ``pilot_disp``."""
-        return self._get_subsystem("pilot_to_lattice").dv_index
+        return self._pilot_comp("dv_index").dv_index
 

@@ -124,3 +124,18 @@ def test_points_edited_in_place_are_embedded_again_at_the_next_setup():
     prob.setup()
     prob.run_model()
     np.testing.assert_array_equal(prob.get_val("airfoil"), pts)
+
+
+def test_manipulation_and_dv_index_are_known_after_setup_only():
+    lat = omffd.Lattice.box([-0.2, -0.3], [1.2, 0.3], (9, 6))
+    grp = FFDGroup(space=lat, pilots=PILOTS, points={"airfoil": FOIL})
+    for name in ("manipulation", "dv_index"):
+        with pytest.raises(RuntimeError, match=f"{name} is known after setup"):
+            getattr(grp, name)
+    prob = om.Problem()
+    prob.model.add_subsystem("ffd", grp, promotes=["*"])
+    prob.setup()
+    assert grp.manipulation.space is lat and grp.dv_index.shape == (2 * len(PILOTS), 2)
+    first = grp.manipulation
+    prob.setup()  # a second setup builds the components again
+    assert grp.manipulation is not first and grp.manipulation.space is lat
