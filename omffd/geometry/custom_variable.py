@@ -2,10 +2,12 @@
 
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
+
 __all__ = ["CustomVariable"]
 
 
-class CustomVariable:
+class CustomVariable(FixedOptions):
     """A global variable given as a Python function with its Jacobian.
 
     ``func(values, coords)`` returns the displacement (M, 3) it adds to the points ``coords``
@@ -25,6 +27,12 @@ class CustomVariable:
     value : float or (size,) array_like
         Initial values (their number is the size of the variable).
 
+    Notes
+    -----
+    Every attribute is read-only: :meth:`Geometry.add_global_variable
+    <omffd.geometry.Geometry.add_global_variable>` copies the initial values, and
+    :meth:`Geometry.update <omffd.geometry.Geometry.update>` changes the current ones.
+
     Examples
     --------
     >>> def bump(v, x):
@@ -41,11 +49,20 @@ class CustomVariable:
             raise TypeError(f"name must be a non-empty str, got {name!r}")
         if not callable(func) or not callable(jacobian):
             raise TypeError(f"custom variable {name!r}: func and jacobian must be callable")
-        self.name, self.func, self.jacobian_func = name, func, jacobian
-        self.size = int(np.size(value))
-        if self.size == 0:
+        self._name, self._func, self._jacobian = name, func, jacobian
+        self._size = int(np.size(value))
+        if self._size == 0:
             raise ValueError(f"custom variable {name!r}: value must hold at least one number")
-        self.value = self.check(value)
+        self._value = self.check(value)
+        self._value.setflags(write=False)
+
+    name = read_only("_name", "str: Design variable name.")
+    size = read_only("_size", "int: Number of values.")
+    value = read_only("_value", "(size,) ndarray: The initial values (read-only; the current "
+                                "ones are the geometry's, see Geometry.values).")
+    func = read_only("_func", "callable: ``func(values, coords) -> (M, 3)``.")
+    jacobian_func = read_only("_jacobian", "callable: ``jacobian(values, coords) -> "
+                                           "(M, 3, size)`` as given.")
 
     def check(self, value):
         """Return ``value`` as a finite (size,) float array, or raise naming it.
@@ -80,7 +97,7 @@ class CustomVariable:
         (M, 3) ndarray
             The displacement ``func(value, coords)``.
         """
-        out = np.asarray(self.func(value, coords), dtype=float)
+        out = np.asarray(self._func(value, coords), dtype=float)
         if out.shape != coords.shape:
             raise ValueError(f"custom variable {self.name!r}: func returned shape {out.shape}, "
                              f"expected {coords.shape}")
@@ -101,7 +118,7 @@ class CustomVariable:
         (M, 3, size) ndarray
             ``d func / d value``.
         """
-        out = np.asarray(self.jacobian_func(value, coords), dtype=float)
+        out = np.asarray(self._jacobian(value, coords), dtype=float)
         if out.shape != coords.shape + (self.size,):
             raise ValueError(f"custom variable {self.name!r}: jacobian returned shape "
                              f"{out.shape}, expected {coords.shape + (self.size,)}")

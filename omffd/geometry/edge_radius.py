@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 from omffd.geometry.thickness_grid import _polyline
@@ -41,7 +42,7 @@ def circle_radius(a, b, c, grad=False):
     return r, np.stack([-(db + dc), db, dc], axis=1)
 
 
-class EdgeRadius(ConstraintFunction):
+class EdgeRadius(ConstraintFunction, FixedOptions):
     """Radius proxies of a leading (or trailing) edge at ``n_span`` stations.
 
     At each station of the ``edge`` polyline the line towards the ``opposite`` polyline
@@ -81,13 +82,13 @@ class EdgeRadius(ConstraintFunction):
             raise ValueError(f"n_span must be an integer >= 1, got {n_span!r}")
         if not 0.0 < offset < 0.5:
             raise ValueError(f"offset must lie in (0, 0.5) chords, got {offset!r}")
-        self.size = int(n_span)
-        a, b = _polyline(e, self.size), _polyline(o, self.size)
+        self._size = int(n_span)
+        a, b = _polyline(e, self._size), _polyline(o, self._size)
         chord = b - a
         length = np.linalg.norm(chord, axis=1)
         back = chord / length[:, None]
-        tip = np.empty((self.size, 3))
-        for k in range(self.size):  # one direction per station
+        tip = np.empty((self._size, 3))
+        for k in range(self._size):  # one direction per station
             _, tm, _, _ = ray_intersections(a[k: k + 1], back[k], vertices, triangles)
             if np.isnan(tm[0]):
                 raise ValueError(f"EdgeRadius: no surface ahead of station {k}")
@@ -99,8 +100,12 @@ class EdgeRadius(ConstraintFunction):
             raise ValueError(f"EdgeRadius: the line along direction at station {miss[0]} "
                              "does not cross the surface on both sides")
         d = np.asarray(direction, dtype=float) / np.linalg.norm(direction)
-        self.points = np.vstack([tip, probe + tp[:, None] * d, probe + tm[:, None] * d])
-        self.points.setflags(write=False)
+        self._points = np.vstack([tip, probe + tp[:, None] * d, probe + tm[:, None] * d])
+        self._points.setflags(write=False)
+
+    size = read_only("_size", "int: Number of values, one per spanwise station.")
+    points = read_only("_points", "(M, 3) ndarray: The undeformed points the function is "
+                                  "evaluated on (read-only).")
 
     def value(self, x):
         """Return the radii at the point coordinates ``x``.
@@ -115,7 +120,7 @@ class EdgeRadius(ConstraintFunction):
         (K,) ndarray
             One radius per station.
         """
-        x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
+        x = np.asarray(x, dtype=float).reshape(3, self._size, 3)
         return circle_radius(x[0], x[1], x[2])
 
     def gradient(self, x):
@@ -131,14 +136,14 @@ class EdgeRadius(ConstraintFunction):
         (K, 9 K) scipy.sparse.csr_matrix
             Sparse.
         """
-        x = np.asarray(x, dtype=float).reshape(3, self.size, 3)
+        x = np.asarray(x, dtype=float).reshape(3, self._size, 3)
         _, dr = circle_radius(x[0], x[1], x[2], grad=True)
-        k = np.arange(self.size)
-        cols = (3 * (k[:, None, None] + self.size * np.arange(3)[None, :, None])
+        k = np.arange(self._size)
+        cols = (3 * (k[:, None, None] + self._size * np.arange(3)[None, :, None])
                 + np.arange(3)[None, None, :])
         return sp.csr_matrix((dr.ravel(), (np.repeat(k, 9), cols.ravel())),
-                             shape=(self.size, 9 * self.size))
+                             shape=(self._size, 9 * self._size))
 
     def __repr__(self):
         """Return a short description."""
-        return f"EdgeRadius(n_span={self.size})"
+        return f"EdgeRadius(n_span={self._size})"

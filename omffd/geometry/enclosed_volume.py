@@ -3,13 +3,14 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import check_triangulation
 
 __all__ = ["EnclosedVolume"]
 
 
-class EnclosedVolume(ConstraintFunction):
+class EnclosedVolume(ConstraintFunction, FixedOptions):
     """Volume ``V = 1/6 sum_t x_a . (x_b x x_c)`` enclosed by a closed triangulation.
 
     The triangle vertices are the constraint's points, moved with the geometry; outward
@@ -36,12 +37,20 @@ class EnclosedVolume(ConstraintFunction):
     4.153
     """
 
-    size = 1
+    @property
+    def size(self):
+        """int: Number of values, 1."""
+        return 1
 
     def __init__(self, vertices, triangles):
         v, t = check_triangulation(vertices, triangles, "EnclosedVolume")
-        self.points, self.triangles = v, t
-        self.points.setflags(write=False)
+        self._points, self._triangles = v, t
+        self._points.setflags(write=False)
+        self._triangles.setflags(write=False)
+
+    points = read_only("_points", "(M, 3) ndarray: The undeformed points the function is "
+                                  "evaluated on (read-only).")
+    triangles = read_only("_triangles", "(T, 3) int ndarray: The triangles (read-only).")
 
     @classmethod
     def from_thickness_grid(cls, grid):
@@ -76,7 +85,7 @@ class EnclosedVolume(ConstraintFunction):
 
     def _corners(self, x):
         x = np.asarray(x, dtype=float).reshape(-1, 3)
-        t = self.triangles
+        t = self._triangles
         return x[t[:, 0]], x[t[:, 1]], x[t[:, 2]]
 
     def value(self, x):
@@ -109,14 +118,14 @@ class EnclosedVolume(ConstraintFunction):
             Sparse.
         """
         a, b, c = self._corners(x)
-        t = self.triangles
+        t = self._triangles
         cols = (3 * t[:, :, None] + np.arange(3)).ravel()
         vals = np.stack([np.cross(b, c), np.cross(c, a), np.cross(a, b)], axis=1).ravel() / 6
         g = sp.csr_matrix((vals, (np.zeros(cols.size, dtype=int), cols)),
-                          shape=(1, self.points.size))
+                          shape=(1, self._points.size))
         g.sum_duplicates()
         return g
 
     def __repr__(self):
         """Return a short description."""
-        return f"EnclosedVolume(M={self.points.shape[0]}, T={self.triangles.shape[0]})"
+        return f"EnclosedVolume(M={self._points.shape[0]}, T={self._triangles.shape[0]})"

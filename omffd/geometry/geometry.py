@@ -1,7 +1,10 @@
 """A geometry of several (nested) lattices, point sets and constraints, with exact derivatives."""
 
+import types
+
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.custom_variable import CustomVariable
 from omffd.geometry.global_variable import GlobalVariable
@@ -12,7 +15,7 @@ from omffd.geometry.reference_axis import ReferenceAxis
 __all__ = ["Geometry"]
 
 
-class Geometry:
+class Geometry(FixedOptions):
     """Several FFD lattices (siblings or nested), their variables, point sets and constraints.
 
     The plain-maths counterpart of pyGeo's ``DVGeometry`` with child FFDs, on top of the
@@ -34,6 +37,9 @@ class Geometry:
     revision : int
         Incremented whenever the variables are updated or a point set is (re)embedded.
 
+    Every attribute is read-only: the ``add_*`` methods build the geometry (they check what
+    they add) and :meth:`update` sets the variables.
+
     Examples
     --------
     >>> import omffd
@@ -52,15 +58,35 @@ class Geometry:
     def __init__(self, outside="fixed"):
         if outside not in ("fixed", "error"):
             raise ValueError(f"outside must be 'fixed' or 'error', got {outside!r}")
-        self.outside = outside
-        self.blocks = {}
-        self.point_sets = {}
-        self.constraints = {}
+        self._outside = outside
+        self._blocks = {}
+        self._point_sets = {}
+        self._constraints = {}
         self._owner = {}  # variable name -> block name
         self._values = {}
         self._dps = None
         self._jacs = None
-        self.revision = 0  # counts changes of the variables and point sets
+        self._revision = 0  # counts changes of the variables and point sets
+
+    outside = read_only("_outside", "str: What happens to points in no lattice, 'fixed' or "
+                                    "'error'.")
+    revision = read_only("_revision", "int: Incremented whenever the variables are updated or "
+                                      "a point set is (re)embedded.")
+
+    @property
+    def blocks(self):
+        """Mapping: Lattice name -> :class:`LatticeBlock`, in the order they were added."""
+        return types.MappingProxyType(self._blocks)
+
+    @property
+    def point_sets(self):
+        """Mapping: Point set name -> :class:`PointSet` (add with :meth:`add_points`)."""
+        return types.MappingProxyType(self._point_sets)
+
+    @property
+    def constraints(self):
+        """Mapping: Constraint name -> ``(ConstraintFunction, PointSet, scale)``."""
+        return types.MappingProxyType(self._constraints)
 
     # ------------------------------------------------------------------ building
     def add_lattice(self, name, lattice, parent=None, pilots=None, global_mode="lattice",
@@ -90,14 +116,14 @@ class Geometry:
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"lattice name must be a non-empty str, got {name!r}")
-        if name in self.blocks:
+        if name in self._blocks:
             raise ValueError(f"a lattice named {name!r} already exists")
-        if self.point_sets or self.constraints:
+        if self._point_sets or self._constraints:
             raise ValueError("add every lattice before the point sets and constraints (their "
                              "points are assigned to lattices when they are added)")
-        if parent is not None and parent not in self.blocks:
+        if parent is not None and parent not in self._blocks:
             raise ValueError(f"parent {parent!r} is not a lattice of this geometry; known: "
-                             f"{list(self.blocks)}")
+                             f"{list(self._blocks)}")
         if pilots is not None and manipulation is not None:
             raise ValueError("give pilots or manipulation, not both")
         if pilots is not None:
@@ -106,9 +132,9 @@ class Geometry:
             manipulation = DirectManipulation(lattice, pilots, **options)
         elif options:
             raise ValueError(f"manipulation options {sorted(options)} need pilots")
-        block = LatticeBlock(name, lattice, None if parent is None else self.blocks[parent],
+        block = LatticeBlock(name, lattice, None if parent is None else self._blocks[parent],
                              manipulation, global_mode)
-        self.blocks[name] = block
+        self._blocks[name] = block
         self._dps = None
         return block
 
@@ -129,9 +155,9 @@ class Geometry:
         ValueError
             If there is no such lattice (the message lists the known ones).
         """
-        if name not in self.blocks:
-            raise ValueError(f"no lattice named {name!r}; known: {list(self.blocks)}")
-        return self.blocks[name]
+        if name not in self._blocks:
+            raise ValueError(f"no lattice named {name!r}; known: {list(self._blocks)}")
+        return self._blocks[name]
 
     def _new_variable(self, name):
         if not isinstance(name, str) or not name:
@@ -236,12 +262,12 @@ class Geometry:
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"point set name must be a non-empty str, got {name!r}")
-        if not self.blocks:
+        if not self._blocks:
             raise ValueError("add a lattice before the point sets")
-        if name in self.constraints:
+        if name in self._constraints:
             raise ValueError(f"a constraint named {name!r} already exists")
-        self.point_sets[name] = PointSet(points, list(self.blocks.values()), self.outside, name)
-        self.revision += 1
+        self._point_sets[name] = PointSet(points, list(self._blocks.values()), self._outside, name)
+        self._revision += 1
 
     def add_constraint(self, name, constraint, scaled=False):
         """Add a constraint function (``ThicknessGrid``, ``EdgeRadius``, ...) on its own points.
@@ -257,19 +283,19 @@ class Geometry:
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"constraint name must be a non-empty str, got {name!r}")
-        if name in self.constraints or name in self.point_sets:
+        if name in self._constraints or name in self._point_sets:
             raise ValueError(f"a constraint or point set named {name!r} already exists")
         if not isinstance(constraint, ConstraintFunction):
             raise TypeError(f"constraint {name!r} must be a ConstraintFunction (ThicknessGrid, "
                             "EdgeRadius, EnclosedVolume, SurfaceArea or a subclass), got "
                             f"{type(constraint).__name__}")
-        ps = PointSet(constraint.points, list(self.blocks.values()), self.outside, name)
+        ps = PointSet(constraint.points, list(self._blocks.values()), self._outside, name)
         base = np.asarray(constraint.value(constraint.points), dtype=float)
         if scaled and np.any(base == 0):
             raise ValueError(f"constraint {name!r} is zero on the undeformed geometry at "
                              f"entries {np.flatnonzero(base == 0)[:10].tolist()}: cannot scale")
         scale = 1.0 / base if scaled else np.ones_like(base)
-        self.constraints[name] = (constraint, ps, scale)
+        self._constraints[name] = (constraint, ps, scale)
 
     # ------------------------------------------------------------------ variables
     @property
@@ -305,12 +331,12 @@ class Geometry:
                                  f"got shape {np.shape(values[k])}")
             self._values[k] = v.copy()
         dps, jacs = [], []
-        for block in self.blocks.values():
+        for block in self._blocks.values():
             dp, jac = block.local(self._values)
             dps.append(dp)
             jacs.append(jac)
         self._dps, self._jacs = dps, jacs
-        self.revision += 1
+        self._revision += 1
 
     def _ready(self):
         if self._dps is None:
@@ -320,12 +346,12 @@ class Geometry:
     def lattice_displacements(self):
         """Name -> total control point displacement (n, 3) of each lattice."""
         self._ready()
-        return dict(zip(self.blocks, self._dps))
+        return dict(zip(self._blocks, self._dps))
 
     def _points(self, name):
-        if name not in self.point_sets:
-            raise ValueError(f"no point set named {name!r}; known: {list(self.point_sets)}")
-        return self.point_sets[name]
+        if name not in self._point_sets:
+            raise ValueError(f"no point set named {name!r}; known: {list(self._point_sets)}")
+        return self._point_sets[name]
 
     # ------------------------------------------------------------------ results
     def coordinates(self, name):
@@ -346,7 +372,7 @@ class Geometry:
     def _lattice_jvp(self, dvalues):
         out = []
         for b, jac in enumerate(self._jacs):
-            d = np.zeros(self.blocks[list(self.blocks)[b]].n * 3)
+            d = np.zeros(self._blocks[list(self._blocks)[b]].n * 3)
             for k, v in dvalues.items():
                 if k in jac:
                     d += jac[k] @ np.asarray(v, dtype=float).reshape(-1)
@@ -412,12 +438,12 @@ class Geometry:
             Variable name -> (N*3, size) ndarray.
         """
         self._ready()
-        ps = self._points(name) if name in self.point_sets else self.constraints[name][1]
+        ps = self._points(name) if name in self._point_sets else self._constraints[name][1]
         out = {k: np.zeros((ps.n_points * 3, n)) for k, n in self.variables.items()}
         for b, idx, emb in ps.parts:
             bmat = emb.blending
             for k, j in self._jacs[b].items():
-                blk = (bmat @ j.reshape(self.blocks[list(self.blocks)[b]].n, -1)).reshape(
+                blk = (bmat @ j.reshape(self._blocks[list(self._blocks)[b]].n, -1)).reshape(
                     idx.size, 3, -1)
                 out[k].reshape(ps.n_points, 3, -1)[idx] += blk
         return out
@@ -447,7 +473,7 @@ class Geometry:
         """
         self._ready()
         out = {}
-        for name, (con, ps, scale) in self.constraints.items():
+        for name, (con, ps, scale) in self._constraints.items():
             out[name] = scale * np.asarray(con.value(ps.coordinates(self._dps)), dtype=float)
         return out
 
@@ -465,12 +491,12 @@ class Geometry:
             Variable name -> (size, n_var) ndarray.
         """
         self._ready()
-        con, ps, scale = self.constraints[name]
+        con, ps, scale = self._constraints[name]
         grad = con.gradient(ps.coordinates(self._dps))
         pj = self.point_jacobian(name)
         return {k: scale[:, None] * np.asarray(grad @ j) for k, j in pj.items()}
 
     def __repr__(self):
         """Return a short description."""
-        return (f"Geometry(lattices={list(self.blocks)}, variables={list(self._owner)}, "
-                f"point_sets={list(self.point_sets)}, constraints={list(self.constraints)})")
+        return (f"Geometry(lattices={list(self._blocks)}, variables={list(self._owner)}, "
+                f"point_sets={list(self._point_sets)}, constraints={list(self._constraints)})")

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
 from omffd.basis import BSplineBasis
 
 __all__ = ["GlobalVariable"]
@@ -10,7 +11,7 @@ KINDS = ("twist", "chord", "sweep", "dihedral", "stretch")
 _BASELINE = {"twist": 0.0, "chord": 1.0, "sweep": 0.0, "dihedral": 0.0, "stretch": 0.0}
 
 
-class GlobalVariable:
+class GlobalVariable(FixedOptions):
     """A per-section global variable, a B-spline function of a few control values.
 
     The value at axis parameter ``s`` is ``g(s) = sum_k N_k(s) c_k``, with ``N_k`` the
@@ -41,6 +42,12 @@ class GlobalVariable:
     degree : int
         B-spline degree of ``g`` (default 1, piecewise linear between the control values).
 
+    Notes
+    -----
+    Every attribute is read-only: :meth:`Geometry.add_global_variable
+    <omffd.geometry.Geometry.add_global_variable>` copies the initial values, and
+    :meth:`Geometry.update <omffd.geometry.Geometry.update>` changes the current ones.
+
     Examples
     --------
     >>> twist = GlobalVariable("twist", "twist", n_control=3)
@@ -59,11 +66,22 @@ class GlobalVariable:
             raise ValueError(f"n_control must be an integer >= 1, got {n_control!r}")
         if int(degree) != degree or degree < 1:
             raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
-        self.name, self.kind, self.size = name, kind, int(n_control)
-        self.baseline = _BASELINE[kind]
-        self.value = self.check(self.baseline if value is None else value)
-        self._basis = (None if self.size == 1
-                       else BSplineBasis(self.size, min(int(degree), self.size - 1)))
+        self._name, self._kind, self._size = name, kind, int(n_control)
+        self._value = self.check(_BASELINE[kind] if value is None else value)
+        self._value.setflags(write=False)
+        self._basis = (None if self._size == 1
+                       else BSplineBasis(self._size, min(int(degree), self._size - 1)))
+
+    name = read_only("_name", "str: Design variable name.")
+    kind = read_only("_kind", "str: One of :data:`KINDS`.")
+    size = read_only("_size", "int: Number of control values.")
+    value = read_only("_value", "(n_control,) ndarray: The initial control values (read-only; "
+                                "the current ones are the geometry's, see Geometry.values).")
+
+    @property
+    def baseline(self):
+        """float: The value that leaves the geometry unchanged (1 for chord, 0 otherwise)."""
+        return _BASELINE[self._kind]
 
     def check(self, value):
         """Return ``value`` as a finite (n_control,) float array, or raise naming it.

@@ -1,7 +1,10 @@
 """One lattice of a geometry: its pilots, global variables, and place in the lattice tree."""
 
+import types
+
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.section_transform import SectionTransform
 from omffd.lattice.lattice import Lattice
 
@@ -10,7 +13,7 @@ __all__ = ["LatticeBlock"]
 _MODES = ("lattice", "pilots")
 
 
-class LatticeBlock:
+class LatticeBlock(FixedOptions):
     """A lattice with its local variables, possibly nested in a parent lattice.
 
     The block's own control point displacement is, with ``T`` the pilot operator of its
@@ -59,27 +62,51 @@ class LatticeBlock:
                 raise ValueError(f"lattice {name!r}: geometric constraints inside the "
                                  "manipulation are not supported here; constrain the geometry "
                                  "with the geometry's constraint outputs instead")
-        self.name, self.lattice, self.parent = name, lattice, parent
-        self.manipulation, self.global_mode = manipulation, global_mode
-        self.depth = 0 if parent is None else parent.depth + 1
-        self.transform = None
-        self.pilot_variables = {}  # name -> flat indices into dX.ravel()
-        self.control_variables = {}  # name -> flat indices into dP.ravel()
+        self._name, self._lattice, self._parent = name, lattice, parent
+        self._manipulation, self._global_mode = manipulation, global_mode
+        self._depth = 0 if parent is None else parent.depth + 1
+        self._transform = None
+        self._pilot_variables = {}  # name -> flat indices into dX.ravel()
+        self._control_variables = {}  # name -> flat indices into dP.ravel()
         self._values = {}
-        self.n = lattice.n
+        self._n = lattice.n
         if manipulation is not None:
             self._op = np.asarray(manipulation.operator)
             self._offset = manipulation.solve(np.zeros((manipulation.q, 3))).ravel()
         else:
-            self._op, self._offset = None, np.zeros(self.n * 3)
-        self.parent_embedding = None
+            self._op, self._offset = None, np.zeros(self._n * 3)
+        self._parent_embedding = None
         if parent is not None:
             pts = np.asarray(lattice.control_points).reshape(-1, 3)
             try:
-                self.parent_embedding = parent.lattice.embed(pts, outside="error")
+                self._parent_embedding = parent.lattice.embed(pts, outside="error")
             except ValueError as err:
                 raise ValueError(f"child lattice {name!r} must lie inside its parent "
                                  f"{parent.name!r}: {err}") from err
+
+    name = read_only("_name", "str: The lattice's name in its geometry.")
+    lattice = read_only("_lattice", "Lattice: The 3-D lattice.")
+    parent = read_only("_parent", "LatticeBlock or None: The block this one is nested in.")
+    manipulation = read_only("_manipulation", "DirectManipulation or None: The pilot points' "
+                                              "manipulation.")
+    global_mode = read_only("_global_mode", "str: What the global variables move, 'lattice' or "
+                                            "'pilots'.")
+    depth = read_only("_depth", "int: Nesting depth, 0 for a lattice without parent.")
+    transform = read_only("_transform", "SectionTransform or None: The global variables' transform"
+                                        " (after :meth:`set_reference_axis`).")
+    n = read_only("_n", "int: Number of control points.")
+
+    @property
+    def pilot_variables(self):
+        """Mapping: Pilot variable name -> its flat indices into ``dX.ravel()`` (read-only)."""
+        return types.MappingProxyType(self._pilot_variables)
+
+    @property
+    def control_variables(self):
+        """Mapping: Control variable name -> its flat indices into ``dP.ravel()`` (read-only)."""
+        return types.MappingProxyType(self._control_variables)
+    parent_embedding = read_only("_parent_embedding", "Embedding or None: The control points "
+                                                      "embedded in the parent.")
 
     # ------------------------------------------------------------------ variables
     def set_reference_axis(self, axis):
@@ -90,11 +117,11 @@ class LatticeBlock:
         axis : ReferenceAxis
             The axis the global variables act along.
         """
-        if self.transform is not None and self.transform.variables:
-            raise ValueError(f"lattice {self.name!r} already has global variables on its axis")
-        pts = (self.manipulation.pilots if self.global_mode == "pilots"
-               else np.asarray(self.lattice.control_points).reshape(-1, 3))
-        self.transform = SectionTransform(axis, pts)
+        if self._transform is not None and self._transform.variables:
+            raise ValueError(f"lattice {self._name!r} already has global variables on its axis")
+        pts = (self._manipulation.pilots if self._global_mode == "pilots"
+               else np.asarray(self._lattice.control_points).reshape(-1, 3))
+        self._transform = SectionTransform(axis, pts)
 
     def add_global_variable(self, variable):
         """Add a global variable (needs a reference axis).
@@ -104,9 +131,9 @@ class LatticeBlock:
         variable : GlobalVariable or CustomVariable
             The variable.
         """
-        if self.transform is None:
-            raise ValueError(f"lattice {self.name!r} has no reference axis: add one first")
-        self.transform.add(variable)
+        if self._transform is None:
+            raise ValueError(f"lattice {self._name!r} has no reference axis: add one first")
+        self._transform.add(variable)
         self._values[variable.name] = variable.value
 
     def add_pilot_variable(self, name, mask=None):
@@ -124,9 +151,9 @@ class LatticeBlock:
         int
             The number of components selected.
         """
-        dm = self.manipulation
+        dm = self._manipulation
         if dm is None:
-            raise ValueError(f"lattice {self.name!r} has no pilots")
+            raise ValueError(f"lattice {self._name!r} has no pilots")
         m = np.ones((dm.q, 3), dtype=bool) if mask is None else np.asarray(mask)
         if m.shape != (dm.q, 3) or m.dtype != bool:
             raise ValueError(f"pilot variable {name!r}: mask must be a boolean (q, 3) = "
@@ -134,13 +161,13 @@ class LatticeBlock:
         sel = np.flatnonzero(m.ravel())
         if sel.size == 0:
             raise ValueError(f"pilot variable {name!r}: mask selects no component")
-        for other, osel in self.pilot_variables.items():
+        for other, osel in self._pilot_variables.items():
             both = np.intersect1d(sel, osel)
             if both.size:
                 i, a = divmod(int(both[0]), 3)
                 raise ValueError(f"pilot variable {name!r}: pilot {i} ({'xyz'[a]}) is already "
                                  f"in {other!r}")
-        self.pilot_variables[name] = sel
+        self._pilot_variables[name] = sel
         self._values[name] = np.zeros(sel.size)
         return sel.size
 
@@ -164,31 +191,31 @@ class LatticeBlock:
         int
             The number of control points.
         """
-        idx = np.arange(self.n) if indices is None else np.asarray(indices)
+        idx = np.arange(self._n) if indices is None else np.asarray(indices)
         if idx.ndim != 1 or idx.size == 0 or not np.issubdtype(idx.dtype, np.integer):
             raise ValueError(f"control variable {name!r}: indices must be a non-empty 1-D "
                              "sequence of int")
-        if idx.min() < 0 or idx.max() >= self.n or np.unique(idx).size != idx.size:
+        if idx.min() < 0 or idx.max() >= self._n or np.unique(idx).size != idx.size:
             raise ValueError(f"control variable {name!r}: indices must be distinct and in "
-                             f"0..{self.n - 1}")
+                             f"0..{self._n - 1}")
         sel = 3 * idx + int(axis)
-        for other, osel in self.control_variables.items():
+        for other, osel in self._control_variables.items():
             both = np.intersect1d(sel, osel)
             if both.size:
                 raise ValueError(f"control variable {name!r}: control point "
                                  f"{int(both[0]) // 3} ({'xyz'[int(axis)]}) is already in "
                                  f"{other!r}")
-        self.control_variables[name] = sel
+        self._control_variables[name] = sel
         self._values[name] = np.zeros(sel.size)
         return sel.size
 
     @property
     def variables(self):
         """Name -> size of the block's own variables."""
-        out = {n: s.size for n, s in self.pilot_variables.items()}
-        out.update({n: s.size for n, s in self.control_variables.items()})
-        if self.transform is not None:
-            out.update({n: v.size for n, v in self.transform.variables.items()})
+        out = {n: s.size for n, s in self._pilot_variables.items()}
+        out.update({n: s.size for n, s in self._control_variables.items()})
+        if self._transform is not None:
+            out.update({n: v.size for n, v in self._transform.variables.items()})
         return out
 
     # ------------------------------------------------------------------ evaluation
@@ -207,10 +234,10 @@ class LatticeBlock:
         jac : dict
             Variable name -> (n*3, size) ndarray, ``d dP.ravel() / d value``.
         """
-        q3 = 0 if self.manipulation is None else self.manipulation.q * 3
+        q3 = 0 if self._manipulation is None else self._manipulation.q * 3
         dx = np.zeros(q3)
         jac = {}
-        for name, sel in self.pilot_variables.items():
+        for name, sel in self._pilot_variables.items():
             v = np.asarray(values.get(name, self._values[name]), dtype=float).reshape(-1)
             if v.shape != sel.shape or not np.all(np.isfinite(v)):
                 raise ValueError(f"pilot variable {name!r} needs {sel.size} finite values, "
@@ -218,11 +245,11 @@ class LatticeBlock:
             dx[sel] = v
             jac[name] = self._op[:, sel]
         dp = self._offset.copy()
-        if self.transform is not None and self.transform.variables:
-            own = {k: values[k] for k in self.transform.variables if k in values}
-            moved = self.transform.apply(own) - self.transform.points
-            gjac = self.transform.jacobian(own)
-            if self.global_mode == "lattice":
+        if self._transform is not None and self._transform.variables:
+            own = {k: values[k] for k in self._transform.variables if k in values}
+            moved = self._transform.apply(own) - self._transform.points
+            gjac = self._transform.jacobian(own)
+            if self._global_mode == "lattice":
                 dp += moved.ravel()
                 jac.update(gjac)
             else:
@@ -230,18 +257,18 @@ class LatticeBlock:
                 jac.update({k: self._op @ j for k, j in gjac.items()})
         if q3:
             dp += self._op @ dx
-        for name, sel in self.control_variables.items():
+        for name, sel in self._control_variables.items():
             v = np.asarray(values.get(name, self._values[name]), dtype=float).reshape(-1)
             if v.shape != sel.shape or not np.all(np.isfinite(v)):
                 raise ValueError(f"control variable {name!r} needs {sel.size} finite values")
             dp[sel] += v
-            j = np.zeros((self.n * 3, sel.size))
+            j = np.zeros((self._n * 3, sel.size))
             j[sel, np.arange(sel.size)] = 1.0
             jac[name] = j
-        return dp.reshape(self.n, 3), jac
+        return dp.reshape(self._n, 3), jac
 
     def __repr__(self):
         """Return a short description."""
-        parent = None if self.parent is None else self.parent.name
-        return (f"LatticeBlock({self.name!r}, n={self.n}, parent={parent!r}, "
+        parent = None if self._parent is None else self._parent.name
+        return (f"LatticeBlock({self._name!r}, n={self._n}, parent={parent!r}, "
                 f"variables={list(self.variables)})")

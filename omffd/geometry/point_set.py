@@ -2,13 +2,15 @@
 
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
+
 __all__ = ["PointSet"]
 
 _OUTSIDE = ("fixed", "error")
 _GRAD_CHUNK = 32768
 
 
-class PointSet:
+class PointSet(FixedOptions):
     """Points embedded in the lattices of a geometry, each owned by one lattice.
 
     A point belongs to the innermost (deepest nested) lattice that contains it; among
@@ -32,9 +34,11 @@ class PointSet:
     ----------
     owner : (N,) int ndarray
         Index into ``blocks`` of each point's lattice, -1 for points that stay fixed.
-    parts : list of (int, (k,) int ndarray, Embedding)
+    parts : tuple of (int, (k,) int ndarray, Embedding)
         Per lattice that moves points: its index, the point indices (owned by it or by a
         lattice nested in it), their embedding in it.
+
+    Every attribute is read-only.
     """
 
     def __init__(self, points, blocks, outside="fixed", name="points"):
@@ -50,7 +54,7 @@ class PointSet:
             bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))[:10]
             raise ValueError(f"point set {name!r}: points {bad.tolist()} are not finite")
         pts.setflags(write=False)
-        self.points, self.name = pts, name
+        self._points, self._name = pts, name
         n = pts.shape[0]
         owner = np.full(n, -1)
         depth = np.full(n, -1)
@@ -72,7 +76,8 @@ class PointSet:
             bad = np.flatnonzero(owner < 0)
             raise ValueError(f"point set {name!r}: {bad.size} of {n} points lie in "
                              f"no lattice (outside='error'); first indices: {bad[:10].tolist()}")
-        self.owner = owner
+        owner.setflags(write=False)
+        self._owner = owner
         index = {id(block): b for b, block in enumerate(blocks)}
         chain = []  # the lattices each lattice's points move with: itself and its ancestors
         for block in blocks:
@@ -81,18 +86,32 @@ class PointSet:
                 links.append(index[id(up)])
                 up = up.parent
             chain.append(links)
-        self.parts, self._alone = [], []
+        self._parts, self._alone = [], []
         for b, block in enumerate(blocks):
             subtree = [c for c in range(len(blocks)) if b in chain[c]]
             idx = np.flatnonzero(inside[b] & np.isin(owner, subtree))
             if idx.size:
-                self.parts.append((b, idx, block.lattice.embed(pts[idx], outside="fixed")))
+                self._parts.append((b, idx, block.lattice.embed(pts[idx], outside="fixed")))
                 self._alone.append(block.parent is None and bool(np.all(owner[idx] == b)))
+
+    points = read_only("_points", "(N, 3) ndarray: Undeformed coordinates (read-only).")
+    name = read_only("_name", "str: The point set's name.")
+    @property
+    def parts(self):
+        """Per lattice that moves points: its index, point indices and their embedding.
+
+        A tuple of ``(int, (k,) int ndarray, Embedding)``: the lattice's index, the points it
+        moves (owned by it or by a lattice nested in it), their embedding in it.
+        """
+        return tuple(self._parts)
+
+    owner = read_only("_owner", "(N,) int ndarray: Index into ``blocks`` of each point's lattice, "
+                                "-1 for points that stay fixed (read-only).")
 
     @property
     def n_points(self):
         """Number of points ``N``."""
-        return self.points.shape[0]
+        return self._points.shape[0]
 
     def displacement(self, dps):
         """Return the point displacements for lattice displacements ``dps``.
@@ -106,8 +125,8 @@ class PointSet:
         -------
         (N, 3) ndarray
         """
-        out = np.zeros(self.points.shape)
-        for b, idx, emb in self.parts:
+        out = np.zeros(self._points.shape)
+        for b, idx, emb in self._parts:
             out[idx] += emb.displacement(dps[b])
         return out
 
@@ -123,8 +142,8 @@ class PointSet:
         -------
         (N, 3) ndarray
         """
-        out = self.points.copy()  # the points outside every lattice stay
-        for (b, idx, emb), alone in zip(self.parts, self._alone):
+        out = self._points.copy()  # the points outside every lattice stay
+        for (b, idx, emb), alone in zip(self._parts, self._alone):
             if alone:  # points that move with this lattice only: one pass
                 out[idx] = emb.deform(dps[b])
             else:
@@ -144,8 +163,8 @@ class PointSet:
         dict
             Lattice index ``b`` -> (n_b, 3) ndarray.
         """
-        cot = np.asarray(cot, dtype=float).reshape(self.points.shape)
-        return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self.parts}
+        cot = np.asarray(cot, dtype=float).reshape(self._points.shape)
+        return {b: emb.rmatvec(cot[idx]) for b, idx, emb in self._parts}
 
     def deformation_gradient(self, dps):
         """Return ``dx / dx_0`` per point, (N, 3, 3): identity plus the displacement gradient.
@@ -166,7 +185,7 @@ class PointSet:
         (N, 3, 3) ndarray
         """
         out = np.broadcast_to(np.eye(3), (self.n_points, 3, 3)).copy()
-        for b, idx, emb in self.parts:
+        for b, idx, emb in self._parts:
             space = emb.space
             dp = np.asarray(dps[b], dtype=float)
             moved = None
@@ -196,5 +215,5 @@ class PointSet:
 
     def __repr__(self):
         """Return a short description."""
-        return (f"PointSet({self.name!r}, N={self.n_points}, "
-                f"fixed={int(np.count_nonzero(self.owner < 0))})")
+        return (f"PointSet({self._name!r}, N={self.n_points}, "
+                f"fixed={int(np.count_nonzero(self._owner < 0))})")

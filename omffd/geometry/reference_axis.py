@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
 from omffd.basis import BSplineBasis
 from omffd.lattice.lattice import Lattice
 
@@ -20,7 +21,7 @@ def axis_index(value, name):
     return _AXES[value]
 
 
-class ReferenceAxis:
+class ReferenceAxis(FixedOptions):
     """A curve through given points, parameterized by ``s`` in [0, 1] from its first point.
 
     The curve interpolates ``points`` at their normalized chord-length parameters with a
@@ -47,6 +48,13 @@ class ReferenceAxis:
         Their parameters along the curve.
     span, chord, normal : (3,) ndarray
         Unit vectors of the frame.
+    span_index, chord_index : int
+        Their coordinate indices.
+    basis : BSplineBasis
+        The curve's B-spline basis.
+
+    Every attribute is read-only: the curve is fitted once, so build a new axis to change
+    one (a lattice's sections are attached to the axis they were given).
 
     Examples
     --------
@@ -71,22 +79,32 @@ class ReferenceAxis:
         if s_i == c_i:
             raise ValueError("span_axis and chord_axis must differ")
         eye = np.eye(3)
-        self.span, self.chord = eye[s_i], eye[c_i]
-        self.normal = np.cross(self.span, self.chord)
-        self.normal = np.abs(self.normal)  # the remaining global direction, positive
-        self.span_index, self.chord_index = s_i, c_i
-        self.params = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
+        span, chord = eye[s_i], eye[c_i]
+        normal = np.abs(np.cross(span, chord))  # the remaining global direction, positive
+        self._span_index, self._chord_index = s_i, c_i
+        params = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
         p = min(int(degree), pts.shape[0] - 1)
         knots = None
         if p > 1:  # averaged knots (de Boor), so that the collocation matrix is regular
-            inner = [self.params[j: j + p].mean() for j in range(1, pts.shape[0] - p)]
+            inner = [params[j: j + p].mean() for j in range(1, pts.shape[0] - p)]
             knots = np.concatenate([np.zeros(p + 1), inner, np.ones(p + 1)])
-        self.basis = BSplineBasis(pts.shape[0], p, knots)
-        colloc = self.basis.dense(self.params)
+        self._basis = BSplineBasis(pts.shape[0], p, knots)
+        colloc = self._basis.dense(params)
         self._control = np.linalg.solve(colloc, pts)
-        pts.setflags(write=False)
-        self.points = pts
-        self.params.setflags(write=False)
+        for array in (pts, params, span, chord, normal):
+            array.setflags(write=False)
+        self._points, self._params = pts, params
+        self._span, self._chord, self._normal = span, chord, normal
+
+    points = read_only("_points", "(K, 3) ndarray: The given points (read-only).")
+    params = read_only("_params", "(K,) ndarray: Their parameters along the curve (read-only).")
+    span = read_only("_span", "(3,) ndarray: Unit vector of the span direction (read-only).")
+    chord = read_only("_chord", "(3,) ndarray: Unit vector of the chord direction (read-only).")
+    normal = read_only("_normal", "(3,) ndarray: Unit vector of the third direction, "
+                                  "positive (read-only).")
+    span_index = read_only("_span_index", "int: Coordinate index of :attr:`span`.")
+    chord_index = read_only("_chord_index", "int: Coordinate index of :attr:`chord`.")
+    basis = read_only("_basis", "BSplineBasis: The curve's basis, degree ``min(degree, K - 1)``.")
 
     @classmethod
     def from_sections(cls, lattice, direction="j", chord_fraction=None, degree=1,
@@ -152,7 +170,7 @@ class ReferenceAxis:
         (N, 3) ndarray
         """
         s = np.clip(np.atleast_1d(np.asarray(s, dtype=float)), 0.0, 1.0)
-        return self.basis.dense(s, deriv=deriv) @ self._control
+        return self._basis.dense(s, deriv=deriv) @ self._control
 
     def project(self, points):
         """Parameters of the closest points of the curve, shape (N,).

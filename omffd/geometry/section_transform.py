@@ -1,7 +1,10 @@
 """Sections attached to a reference axis, moved by global variables, with exact Jacobians."""
 
+import types
+
 import numpy as np
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.custom_variable import CustomVariable
 from omffd.geometry.global_variable import GlobalVariable
 from omffd.geometry.reference_axis import ReferenceAxis
@@ -9,7 +12,7 @@ from omffd.geometry.reference_axis import ReferenceAxis
 __all__ = ["SectionTransform"]
 
 
-class SectionTransform:
+class SectionTransform(FixedOptions):
     """Points attached to a reference axis and moved section by section.
 
     Each point ``X`` is attached at its axis parameter ``s`` (closest point ``C(s)``) with
@@ -48,16 +51,32 @@ class SectionTransform:
         x = np.array(points, dtype=float)
         if x.ndim != 2 or x.shape[1] != 3:
             raise ValueError(f"points must have shape (M, 3), got {np.shape(points)}")
-        self.axis = axis
-        self.points = x
-        self.params = axis.project(x) if params is None else np.array(params, dtype=float)
-        if self.params.shape != (x.shape[0],):
-            raise ValueError(f"params must have shape ({x.shape[0]},), got {self.params.shape}")
-        self.base = axis.evaluate(self.params)
-        self.offset = x - self.base
-        self.span_distance = (self.base - axis.root) @ axis.span
-        self.variables = {}
+        self._axis = axis
+        self._points = x
+        self._params = axis.project(x) if params is None else np.array(params, dtype=float)
+        if self._params.shape != (x.shape[0],):
+            raise ValueError(f"params must have shape ({x.shape[0]},), got {self._params.shape}")
+        self._base = axis.evaluate(self._params)
+        self._offset = x - self._base
+        self._span_distance = (self._base - axis.root) @ axis.span
+        self._variables = {}
         self._funcs = {}
+        for array in (self._points, self._params, self._base, self._offset,
+                      self._span_distance):
+            array.setflags(write=False)
+
+    axis = read_only("_axis", "ReferenceAxis: The axis the points are attached to.")
+    points = read_only("_points", "(M, 3) ndarray: The points moved (read-only).")
+    params = read_only("_params", "(M,) ndarray: Their axis parameters (read-only).")
+    base = read_only("_base", "(M, 3) ndarray: Their axis points ``C(s)`` (read-only).")
+    offset = read_only("_offset", "(M, 3) ndarray: Their offsets ``r = X - C(s)`` (read-only).")
+    span_distance = read_only("_span_distance", "(M,) ndarray: ``(C(s) - C(0)) . e_s`` "
+                                                "(read-only).")
+
+    @property
+    def variables(self):
+        """Mapping: Variable name -> GlobalVariable or CustomVariable (add with :meth:`add`)."""
+        return types.MappingProxyType(self._variables)
 
     def add(self, variable):
         """Add a :class:`GlobalVariable` or :class:`CustomVariable` (one of each kind).
@@ -70,21 +89,21 @@ class SectionTransform:
         if not isinstance(variable, (GlobalVariable, CustomVariable)):
             raise TypeError(f"variable must be a GlobalVariable or CustomVariable, got "
                             f"{type(variable).__name__}")
-        if variable.name in self.variables:
+        if variable.name in self._variables:
             raise ValueError(f"a variable named {variable.name!r} already exists")
         if variable.kind != "custom":
-            for other in self.variables.values():
+            for other in self._variables.values():
                 if other.kind == variable.kind:
                     raise ValueError(f"a {variable.kind} variable already acts on these "
                                      f"sections ({other.name!r}); give it more control values")
-            self._funcs[variable.name] = variable.shape_functions(self.params)
-        self.variables[variable.name] = variable
+            self._funcs[variable.name] = variable.shape_functions(self._params)
+        self._variables[variable.name] = variable
 
     def _fields(self, values):
         """Per-point values of each built-in kind, and the (checked) values by name."""
         vals = {}
         field = {"twist": 0.0, "chord": 1.0, "sweep": 0.0, "dihedral": 0.0, "stretch": 0.0}
-        for name, var in self.variables.items():
+        for name, var in self._variables.items():
             v = var.check(values[name]) if name in values else var.value
             vals[name] = v
             if var.kind != "custom":
@@ -93,7 +112,7 @@ class SectionTransform:
 
     def _rotation(self, theta):
         """Rotation matrices about ``e_s`` by ``theta`` (radians) and their derivatives."""
-        k = self.axis.span  # Rodrigues: R = cos (I - k k^T) + sin [k]x + k k^T
+        k = self._axis.span  # Rodrigues: R = cos (I - k k^T) + sin [k]x + k k^T
         gen = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]], dtype=float)
         ees = np.outer(k, k)
         c, s = np.cos(theta)[:, None, None], np.sin(theta)[:, None, None]
@@ -118,22 +137,22 @@ class SectionTransform:
         return out
 
     def _evaluate(self, field, vals, jac):
-        ax = self.axis
+        ax = self._axis
         inplane = np.eye(3) - np.outer(ax.span, ax.span)
-        r_plane = self.offset @ inplane
-        scaled = self.offset + (np.asarray(field["chord"]) - 1.0)[..., None] * r_plane
-        theta = np.deg2rad(np.broadcast_to(field["twist"], self.params.shape))
+        r_plane = self._offset @ inplane
+        scaled = self._offset + (np.asarray(field["chord"]) - 1.0)[..., None] * r_plane
+        theta = np.deg2rad(np.broadcast_to(field["twist"], self._params.shape))
         rot, drot = self._rotation(theta)
         turned = np.einsum("mij,mj->mi", rot, scaled)
-        shift = (np.multiply.outer(np.broadcast_to(field["sweep"], self.params.shape), ax.chord)
-                 + np.multiply.outer(np.broadcast_to(field["dihedral"], self.params.shape),
+        shift = (np.multiply.outer(np.broadcast_to(field["sweep"], self._params.shape), ax.chord)
+                 + np.multiply.outer(np.broadcast_to(field["dihedral"], self._params.shape),
                                      ax.normal)
-                 + np.multiply.outer(np.broadcast_to(field["stretch"], self.params.shape)
-                                     * self.span_distance, ax.span))
-        out = self.base + shift + turned
-        for name, var in self.variables.items():
+                 + np.multiply.outer(np.broadcast_to(field["stretch"], self._params.shape)
+                                     * self._span_distance, ax.span))
+        out = self._base + shift + turned
+        for name, var in self._variables.items():
             if var.kind == "custom":
-                out = out + var.displacement(vals[name], self.points)
+                out = out + var.displacement(vals[name], self._points)
         if not jac:
             return out, None
         per_point = {
@@ -141,12 +160,12 @@ class SectionTransform:
             "chord": np.einsum("mij,mj->mi", rot, r_plane),
             "sweep": np.broadcast_to(ax.chord, out.shape),
             "dihedral": np.broadcast_to(ax.normal, out.shape),
-            "stretch": np.multiply.outer(self.span_distance, ax.span),
+            "stretch": np.multiply.outer(self._span_distance, ax.span),
         }
         jacs = {}
-        for name, var in self.variables.items():
+        for name, var in self._variables.items():
             if var.kind == "custom":
-                j = var.jacobian(vals[name], self.points)
+                j = var.jacobian(vals[name], self._points)
             else:
                 j = per_point[var.kind][:, :, None] * self._funcs[name][:, None, :]
             jacs[name] = j.reshape(-1, var.size)
@@ -170,5 +189,5 @@ class SectionTransform:
 
     def __repr__(self):
         """Return a short description."""
-        return (f"SectionTransform(M={self.points.shape[0]}, "
-                f"variables={list(self.variables)})")
+        return (f"SectionTransform(M={self._points.shape[0]}, "
+                f"variables={list(self._variables)})")

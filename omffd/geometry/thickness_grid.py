@@ -3,6 +3,7 @@
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._properties import FixedOptions, read_only
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 
@@ -44,7 +45,7 @@ def stations(le, te, n_span, n_chord):
     return (1 - f) * a[:, None, :] + f * b[:, None, :]
 
 
-class ThicknessGrid(ConstraintFunction):
+class ThicknessGrid(ConstraintFunction, FixedOptions):
     """Thicknesses at ``n_span x n_chord`` stations, measured along a direction.
 
     The stations are spread uniformly between the leading-edge and trailing-edge polylines
@@ -87,22 +88,30 @@ class ThicknessGrid(ConstraintFunction):
 
     def __init__(self, le, te, n_span, n_chord, vertices, triangles, direction=(0, 0, 1)):
         grid = stations(le, te, n_span, n_chord)
-        self.shape = grid.shape[:2]
-        self.size = int(np.prod(self.shape))
-        self.stations = grid.reshape(-1, 3)
+        self._shape = grid.shape[:2]
+        self._size = int(np.prod(self._shape))
+        self._stations = grid.reshape(-1, 3)
+        self._stations.setflags(write=False)
         d = np.asarray(direction, dtype=float)
-        tp, tm, _, _ = ray_intersections(self.stations, d, vertices, triangles)
+        tp, tm, _, _ = ray_intersections(self._stations, d, vertices, triangles)
         miss = np.flatnonzero(np.isnan(tp) | np.isnan(tm))
         if miss.size:
-            i, j = np.divmod(miss[0], self.shape[1])
+            i, j = np.divmod(miss[0], self._shape[1])
             raise ValueError(f"ThicknessGrid: the line through station (span {i}, chord {j}) "
-                             f"at {np.round(self.stations[miss[0]], 6).tolist()} does not "
+                             f"at {np.round(self._stations[miss[0]], 6).tolist()} does not "
                              f"cross the surface on both sides ({miss.size} stations miss); "
                              "move le/te inside the surface")
         d = d / np.linalg.norm(d)
-        self.points = np.vstack([self.stations + tp[:, None] * d,
-                                 self.stations + tm[:, None] * d])
-        self.points.setflags(write=False)
+        self._points = np.vstack([self._stations + tp[:, None] * d,
+                                 self._stations + tm[:, None] * d])
+        self._points.setflags(write=False)
+
+    shape = read_only("_shape", "tuple of int: ``(n_span, n_chord)`` of the grid.")
+    size = read_only("_size", "int: Number of values ``n_span * n_chord``.")
+    stations = read_only("_stations", "(n_span * n_chord, 3) ndarray: The grid stations "
+                                      "(read-only).")
+    points = read_only("_points", "(M, 3) ndarray: The undeformed points the function is "
+                                  "evaluated on (read-only).")
 
     def value(self, x):
         """Return the thicknesses at the point coordinates ``x``.
@@ -117,7 +126,7 @@ class ThicknessGrid(ConstraintFunction):
         (K,) ndarray
             Distance between each upper and lower point.
         """
-        x = np.asarray(x).reshape(2, self.size, 3)
+        x = np.asarray(x).reshape(2, self._size, 3)
         return np.linalg.norm(x[0] - x[1], axis=1)
 
     def gradient(self, x):
@@ -133,16 +142,16 @@ class ThicknessGrid(ConstraintFunction):
         (K, 6 K) scipy.sparse.csr_matrix
             Sparse.
         """
-        x = np.asarray(x, dtype=float).reshape(2, self.size, 3)
+        x = np.asarray(x, dtype=float).reshape(2, self._size, 3)
         diff = x[0] - x[1]
         e = diff / np.linalg.norm(diff, axis=1)[:, None]
-        k = np.arange(self.size)
+        k = np.arange(self._size)
         rows = np.repeat(k, 6)
         cols = np.concatenate([(3 * k[:, None] + np.arange(3)),
-                               (3 * (k[:, None] + self.size) + np.arange(3))], axis=1).ravel()
+                               (3 * (k[:, None] + self._size) + np.arange(3))], axis=1).ravel()
         vals = np.concatenate([e, -e], axis=1).ravel()
-        return sp.csr_matrix((vals, (rows, cols)), shape=(self.size, 6 * self.size))
+        return sp.csr_matrix((vals, (rows, cols)), shape=(self._size, 6 * self._size))
 
     def __repr__(self):
         """Return a short description."""
-        return f"ThicknessGrid(n_span={self.shape[0]}, n_chord={self.shape[1]})"
+        return f"ThicknessGrid(n_span={self._shape[0]}, n_chord={self._shape[1]})"

@@ -1,11 +1,12 @@
 """MPhys builder of the geometry, for scenarios that take a ``geometry_builder``."""
 
+from omffd._properties import FixedOptions, read_only
 from omffd.mphys.mphys_geometry import MPhysGeometry
 
 __all__ = ["GeometryBuilder"]
 
 
-class GeometryBuilder:
+class GeometryBuilder(FixedOptions):
     """Build :class:`MPhysGeometry` components for MPhys scenarios.
 
     It has the methods of ``mphys.core.Builder`` that scenarios call on a geometry builder
@@ -25,16 +26,39 @@ class GeometryBuilder:
     ----------
     configure : callable
         ``configure(component)``, the same for every scenario.
-    disciplines : sequence of str
+    disciplines : str or sequence of str
         Disciplines whose coordinates pass through the geometry (default ``("aero",)``).
+
+    Notes
+    -----
+    Its attributes are read-only: every component it builds uses the same configuration,
+    so make a new builder for another one.
     """
 
     def __init__(self, configure, disciplines=("aero",)):
         if not callable(configure):
             raise TypeError("configure must be callable(component)")
-        self.configure = configure
-        self.disciplines = tuple(disciplines)
-        self.comm = None
+        if isinstance(disciplines, str):
+            disciplines = (disciplines,)
+        try:
+            disciplines = tuple(disciplines)
+        except TypeError:
+            raise TypeError(f"disciplines must be a sequence of str, got "
+                            f"{type(disciplines).__name__}") from None
+        bad = [i for i, d in enumerate(disciplines) if not isinstance(d, str) or not d]
+        if bad or not disciplines:
+            raise TypeError(f"disciplines must be a non-empty sequence of non-empty str; "
+                            f"entries {bad} are not" if bad else
+                            "disciplines must name at least one discipline")
+        self._configure = configure
+        self._disciplines = disciplines
+        self._comm = None
+
+    configure = read_only("_configure", "callable: ``configure(component)``, called for every "
+                                        "component built.")
+    disciplines = read_only("_disciplines", "tuple of str: Disciplines whose coordinates pass "
+                                            "through the geometry.")
+    comm = read_only("_comm", "MPI communicator or None: The one given to :meth:`initialize`.")
 
     def initialize(self, comm):
         """Keep the communicator (the geometry is serial).
@@ -44,7 +68,7 @@ class GeometryBuilder:
         comm : MPI communicator
             The one MPhys gives the builders.
         """
-        self.comm = comm
+        self._comm = comm
 
     def get_mesh_coordinate_subsystem(self, scenario_name=None):
         """Return a new :class:`MPhysGeometry` for a scenario.
@@ -59,9 +83,9 @@ class GeometryBuilder:
         MPhysGeometry
         """
         def setup(comp):
-            for d in self.disciplines:
+            for d in self._disciplines:
                 comp.nom_add_discipline_coords(d)
-            self.configure(comp)
+            self._configure(comp)
 
         return MPhysGeometry(configure=setup, naming="mphys", tagged=True)
 

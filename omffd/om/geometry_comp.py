@@ -64,7 +64,16 @@ class GeometryComp(om.ExplicitComponent):
                              desc="Point sets are this rank's partitions: distributed "
                                   "variables, reverse products summed over the ranks (MPI)")
         self._coords = {}  # output -> (input, points or None)
-        self.geometry = None
+        self._geometry = None
+
+    @property
+    def geometry(self):
+        """Geometry: The geometry deformed (None before setup).
+
+        The ``geometry`` option's, or an empty one that the ``nom_*`` methods of a subclass
+        fill. Read-only: give another geometry as the option.
+        """
+        return self._geometry
 
     # ------------------------------------------------------------------ set-up
     def add_coordinates(self, output, input=None, points=None):
@@ -85,14 +94,14 @@ class GeometryComp(om.ExplicitComponent):
             raise ValueError(f"{self.msginfo}: coordinates {output!r} need an input or points")
         pts = None if points is None else np.array(points, dtype=float).reshape(-1, 3)
         self._coords[output] = (input, pts)
-        if self.geometry is not None:
+        if self._geometry is not None:
             self._declare()
 
     def setup(self):
         """Declare the variables of the geometry, its point sets and its constraints."""
-        self.geometry = self.options["geometry"]
-        if self.geometry is None:
-            self.geometry = Geometry(outside=self.options["outside"])
+        self._geometry = self.options["geometry"]
+        if self._geometry is None:
+            self._geometry = Geometry(outside=self.options["outside"])
         self._declared = set()
         self._lin = None
         self._updated_at = -1
@@ -111,7 +120,7 @@ class GeometryComp(om.ExplicitComponent):
 
     def _declare(self):
         """Declare every input/output not yet declared in this setup."""
-        geo, units = self.geometry, self.options["units"]
+        geo, units = self._geometry, self.options["units"]
         dist = self.options["partitioned"]
         tv, tc, tk = (self._tags(k) for k in ("variable", "coordinates", "constraint"))
         new = [k for k in geo.variables if ("in", k) not in self._declared]
@@ -140,7 +149,7 @@ class GeometryComp(om.ExplicitComponent):
                                    desc=f"undeformed coordinates of {name!r}")
                 else:
                     with collective(self._sum_comm(), f"{self.msginfo}: point set {name!r}"):
-                        self.geometry.add_points(name, pts)
+                        self._geometry.add_points(name, pts)
                 self.add_output(name, val=pts.ravel(), units=units, tags=tc, distributed=dist,
                                 desc=f"deformed coordinates of {name!r}")
             self._declared.add(("out", name))
@@ -156,7 +165,7 @@ class GeometryComp(om.ExplicitComponent):
         if self.under_complex_step:
             raise TypeError(f"{self.msginfo}: complex step is not supported (the geometry "
                             "evaluates in real arithmetic); use method='fd'")
-        geo = self.geometry
+        geo = self._geometry
         # a partition that fails to embed must stop every rank, not leave them waiting
         with collective(self._sum_comm(), f"{self.msginfo}: embedding the input coordinates"):
             for name, (inp, _) in self._coords.items():
@@ -189,7 +198,7 @@ class GeometryComp(om.ExplicitComponent):
             Unscaled outputs, written: deformed point sets and constraint values.
         """
         self._sync(inputs)
-        geo = self.geometry
+        geo = self._geometry
         for name in geo.point_sets:
             if ("out", name) in self._declared:
                 outputs[name] = geo.coordinates(name).ravel()
@@ -198,20 +207,20 @@ class GeometryComp(om.ExplicitComponent):
 
     def _linearization(self):
         # constraint Jacobians and deformation gradients, valid at one state of the geometry
-        if self._lin is None or self._lin["revision"] != self.geometry.revision:
-            self._lin = {"con": {}, "grad": {}, "revision": self.geometry.revision}
+        if self._lin is None or self._lin["revision"] != self._geometry.revision:
+            self._lin = {"con": {}, "grad": {}, "revision": self._geometry.revision}
         return self._lin
 
     def _constraint_jac(self, name):
         lin = self._linearization()
         if name not in lin["con"]:
-            lin["con"][name] = self.geometry.constraint_jacobian(name)
+            lin["con"][name] = self._geometry.constraint_jacobian(name)
         return lin["con"][name]
 
     def _grad(self, name):
         lin = self._linearization()
         if name not in lin["grad"]:
-            lin["grad"][name] = self.geometry.deformation_gradient(name)
+            lin["grad"][name] = self._geometry.deformation_gradient(name)
         return lin["grad"][name]
 
     def compute_jacvec_product(self, inputs, d_inputs, d_outputs, mode):
@@ -229,7 +238,7 @@ class GeometryComp(om.ExplicitComponent):
             Derivative direction.
         """
         self._sync(inputs)
-        geo = self.geometry
+        geo = self._geometry
         names = [k for k in geo.variables if k in d_inputs]
         coords_in = {name: inp for name, (inp, _) in self._coords.items()
                      if inp is not None and inp in d_inputs}

@@ -1,5 +1,7 @@
 """OpenMDAO component: area, volume and thickness of the deformed geometry (Sec. IV.F)."""
 
+import types
+
 import numpy as np
 import openmdao.api as om
 
@@ -97,7 +99,12 @@ class GeometryConstraintComp(om.ExplicitComponent):
                     desc="Name of the lattice displacement input")
         opt.declare("units", default=None, types=str, allow_none=True,
                     desc="Length units of the lattice displacements")
-        self.bound = {}
+        self._bound = {}
+
+    @property
+    def bound(self):
+        """Mapping: Constraint name -> the constraint bound to the space (after setup)."""
+        return types.MappingProxyType(self._bound)
 
     def setup(self):
         """Bind each constraint to the space (embed its points) and declare the variables."""
@@ -106,19 +113,19 @@ class GeometryConstraintComp(om.ExplicitComponent):
         cons = opt["geometry"]
         if not cons:
             raise ValueError(f"{self.msginfo}: 'geometry' must name at least one constraint")
-        self.bound = {}
+        self._bound = {}
         for name, con in cons.items():
             if not isinstance(con, GeometricConstraint):
                 raise TypeError(f"{self.msginfo}: geometry[{name!r}] must be an Area-, "
                                 f"Volume- or ThicknessConstraint, got {type(con).__name__}")
             try:
-                self.bound[name] = con.bind(space)
+                self._bound[name] = con.bind(space)
             except ValueError as err:
                 raise ValueError(f"{self.msginfo}: geometry[{name!r}]: {err}") from err
         self._n, self._dim = int(space.n), int(space.dim)
         self.add_input(opt["input_name"], val=np.zeros((self._n, self._dim)),
                        units=opt["units"], desc="lattice control point displacements")
-        for name, b in self.bound.items():
+        for name, b in self._bound.items():
             if b.initial == 0 and opt["normalize_geometry"]:
                 raise ValueError(f"{self.msginfo}: geometry[{name!r}] is zero on the "
                                  "undeformed geometry and cannot be normalized")
@@ -136,7 +143,7 @@ class GeometryConstraintComp(om.ExplicitComponent):
 
     def setup_partials(self):
         """Declare one dense row per constraint."""
-        for name in self.bound:
+        for name in self._bound:
             self.declare_partials(name, self.options["input_name"])
 
     def compute(self, inputs, outputs):
@@ -150,7 +157,7 @@ class GeometryConstraintComp(om.ExplicitComponent):
             Unscaled output values (written).
         """
         dP = inputs[self.options["input_name"]]
-        for name, b in self.bound.items():
+        for name, b in self._bound.items():
             outputs[name] = self._scale(b) * b.value(dP)
 
     def compute_partials(self, inputs, partials):
@@ -165,5 +172,5 @@ class GeometryConstraintComp(om.ExplicitComponent):
         """
         dP = inputs[self.options["input_name"]]
         wrt = self.options["input_name"]
-        for name, b in self.bound.items():
+        for name, b in self._bound.items():
             partials[name, wrt] = self._scale(b) * b.gradient(dP)[None, :]

@@ -1,5 +1,7 @@
 """OpenMDAO component: lattice displacements to deformed point sets (Eq. (3))."""
 
+import types
+
 import numpy as np
 import openmdao.api as om
 
@@ -90,8 +92,13 @@ class LatticeToMeshComp(om.ExplicitComponent):
         opt.declare("partitioned", default=False, types=bool,
                     desc="Point sets are this rank's partitions and the outputs distributed "
                          "variables (MPI); reverse products are summed over the ranks")
-        self.embeddings = {}
+        self._embeddings = {}
         self._outside = None
+
+    @property
+    def embeddings(self):
+        """Mapping: Point set name -> its embedding in the space (after setup)."""
+        return types.MappingProxyType(self._embeddings)
 
     def _space(self):
         space = self.options["space"]
@@ -118,7 +125,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
                                      "another space than 'space'")
                 out[name] = pts
                 continue
-            old = self.embeddings.get(name)
+            old = self._embeddings.get(name)
             if (old is not None and old.space is space and self._outside == self.options[
                     "outside"] and np.shape(pts) == old.points.shape
                     and np.array_equal(old.points, pts)):  # by value: edits in place are seen
@@ -145,15 +152,15 @@ class LatticeToMeshComp(om.ExplicitComponent):
         with collective(comm, f"{self.msginfo}: embedding the point sets"):
             space = self._space()
             self._n, self._dim = int(space.n), int(space.dim)
-            self.embeddings = self._embed(space)
-        size = sum(e.n_points * self._dim for e in self.embeddings.values())
+            self._embeddings = self._embed(space)
+        size = sum(e.n_points * self._dim for e in self._embeddings.values())
         # a dense blending (RBF: b = A H) has N n entries: explicit partials only if small
-        entries = sum(e.blending_nnz for e in self.embeddings.values())
+        entries = sum(e.blending_nnz for e in self._embeddings.values())
         self.matrix_free = opt["partitioned"] or (size > opt["max_explicit_size"]
                                                   or entries > _MAX_EXPLICIT_ENTRIES)
         self.add_input(opt["input_name"], val=np.zeros((self._n, self._dim)),
                        units=opt["units"], desc="lattice control point displacements")
-        for name, emb in self.embeddings.items():
+        for name, emb in self._embeddings.items():
             self.add_output(name, val=emb.points, units=opt["units"],
                             distributed=opt["partitioned"],
                             desc=f"deformed coordinates of point set {name!r}")
@@ -164,7 +171,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
             return
         dim = self._dim
         ar = np.arange(dim)
-        for name, emb in self.embeddings.items():
+        for name, emb in self._embeddings.items():
             coo = emb.blending.tocoo()
             keep = coo.data != 0
             r, c, v = coo.row[keep], coo.col[keep], coo.data[keep]
@@ -184,7 +191,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
             Unscaled output values (written).
         """
         dP = inputs[self.options["input_name"]]
-        for name, emb in self.embeddings.items():
+        for name, emb in self._embeddings.items():
             x = outputs[name]  # a view into the output vector: no full-size temporaries
             x[...] = apply_real_linear(emb.displacement, dP)
             x += emb.points
@@ -207,7 +214,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
         if wrt not in d_inputs:
             return
         total = None
-        for name, emb in self.embeddings.items():
+        for name, emb in self._embeddings.items():
             if name not in d_outputs:
                 continue
             if mode == "fwd":

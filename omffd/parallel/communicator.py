@@ -15,8 +15,11 @@ failed, and why, and raises.
 
 import contextlib
 import sys
+import types
 
 import numpy as np
+
+from omffd._properties import read_only
 
 __all__ = ["CollectiveError", "allreduce_sum", "check_comm", "check_same", "collective",
            "import_mpi", "is_parallel"]
@@ -34,11 +37,19 @@ class CollectiveError(RuntimeError):
     """
 
     def __init__(self, what, failures):
-        self.what = what
-        self.failures = dict(failures)
-        first = min(self.failures)
-        more = f" (and on ranks {sorted(self.failures)[1:]})" if len(self.failures) > 1 else ""
-        super().__init__(f"{what} failed on rank {first}{more}: {self.failures[first]}")
+        self._what = what
+        self._failures = {int(rank): str(text) for rank, text in dict(failures).items()}
+        first = min(self._failures)
+        more = (f" (and on ranks {sorted(self._failures)[1:]})" if len(self._failures) > 1
+                else "")
+        super().__init__(f"{what} failed on rank {first}{more}: {self._failures[first]}")
+
+    what = read_only("_what", "str: The step that failed.")
+
+    @property
+    def failures(self):
+        """Mapping: Rank -> message of the exception raised there (read-only)."""
+        return types.MappingProxyType(self._failures)
 
 
 def import_mpi():
