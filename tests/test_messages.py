@@ -13,18 +13,36 @@ import numpy as np
 import pytest
 
 import omffd
+from omffd import geometry
 from omffd._messages import plain
 from omffd.basis import BernsteinBasis, BSplineBasis
 from omffd.manipulation.corotational import CorotationalManipulation
 from omffd.mesh.airfoil_mesh import airfoil_omesh
 from omffd.mesh.naca import naca4
 from omffd.mesh.sphere import icosphere, sphere_shell
+from omffd.mesh.spring import SpringAnalogy
+from omffd.mesh.volumes import cell_measures
+from omffd.mesh.wing import WingSections
+from omffd.parallel import block_slice, thread_limit
 
 NUMPY_REPR = re.compile(r"np\.(float|int|uint|bool|str|complex|True|False)\w*\b")
 f64, i64 = np.float64, np.int64
 PILOTS = [[0.3, 0.3], [0.7, 0.6]]
 GRID = np.stack(np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 4), indexing="ij"),
                 -1).reshape(-1, 2)
+
+
+SURFACE = geometry.closed_wing([0.0, 1.0], chord=1.0, n_chord=11)
+SQUARE = (np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]), np.array([[0, 1, 2, 3]]),
+          "quad")
+
+
+def _setup(comp):
+    import openmdao.api as om
+
+    prob = om.Problem()
+    prob.model.add_subsystem("comp", comp)
+    prob.setup()
 
 
 def lat():
@@ -67,6 +85,42 @@ BAD = [
     ("omesh radius", lambda: airfoil_omesh(ni=41, nj=9, radius=f64(-1.0)), "-1.0"),
     ("plot3d precision", lambda: omffd.io.write_plot3d("never.xyz", [np.zeros((2, 2, 2))],
                                                         precision=f64(8.0)), "8.0"),
+    # numpy strings and scalars in the other packages (a str check let np.str_ through, and
+    # "got {value!r}" wrote np.str_('...') or np.int64(...))
+    ("lattice basis", lambda: omffd.Lattice.box([0, 0], [1, 1], (5, 5),
+                                                basis=np.str_("nurbs")), "got 'nurbs'"),
+    ("damping sides", lambda: omffd.Damping(0.2, sides=np.str_("up")), "'up'"),
+    ("manipulation method", lambda: omffd.DirectManipulation(lat(), PILOTS,
+                                                             method=np.str_("cubic")),
+     "got 'cubic'"),
+    ("energy kind", lambda: omffd.EnergyDomain(np.str_("boxx")), "got 'boxx'"),
+    ("rbf support", lambda: omffd.RBFSpace(GRID, support=np.str_("wide")), "got 'wide'"),
+    ("geometry outside", lambda: geometry.Geometry(outside=np.str_("none")), "got 'none'"),
+    ("global variable count", lambda: geometry.GlobalVariable("a", "twist", i64(0)), "got 0"),
+    ("global variable degree", lambda: geometry.GlobalVariable("a", "twist", 3, degree=f64(1.5)),
+     "got 1.5"),
+    ("reference axis degree", lambda: geometry.ReferenceAxis([[0, 0, 0], [0, 1, 0]],
+                                                             degree=i64(0)), "got 0"),
+    ("reference axis name", lambda: geometry.ReferenceAxis([[0, 0, 0], [0, 1, 0]],
+                                                           span_axis=i64(5)), "got 5"),
+    ("chord fraction", lambda: geometry.ReferenceAxis.from_sections(
+        omffd.Lattice.box([0, 0, 0], [1, 2, 1], (3, 3, 2)), chord_fraction=f64(2.0)), "got 2.0"),
+    ("thickness grid count", lambda: geometry.ThicknessGrid(
+        [[0, 0, 0], [0, 1, 0]], [[1, 0, 0], [1, 1, 0]], i64(0), 3, *SURFACE), "got 0"),
+    ("wing stations", lambda: WingSections.from_arrays(np.array([1.0, 0.0]), [], []),
+     "got [1.0, 0.0]"),
+    ("spring fixed", lambda: SpringAnalogy(*SQUARE).solve(np.array([0.5, 1.5]),
+                                                          np.zeros((2, 2))), "[0.5, 1.5]"),
+    ("cell type", lambda: cell_measures(np.zeros((4, 2)), [[0, 1, 2, 3]], np.str_("hex9")),
+     "got 'hex9'"),
+    ("mesh format", lambda: omffd.io.meshio_io.mesh_format("a.vtu", np.str_("bogus")),
+     "'bogus'"),
+    ("om point set name", lambda: _setup(omffd.om.LatticeToMeshComp(
+        space=lat(), points={i64(3): np.zeros((2, 2))})), "got 3"),
+    ("mphys discipline", lambda: omffd.mphys.MPhysGeometry().nom_add_discipline_coords(
+        i64(3), np.zeros((2, 3))), "got 3"),
+    ("block slice", lambda: block_slice(i64(5), rank=i64(3), size=i64(3)), "got 3"),
+    ("thread limit", lambda: thread_limit(i64(0)).__enter__(), "got 0"),
 ]
 
 
@@ -79,6 +133,7 @@ def test_messages_of_bad_input_show_plain_numbers(tmp_path, monkeypatch, what, c
             call()
     message = str(info.value)
     assert not NUMPY_REPR.search(message), message
+    assert "array(" not in message and "dtype=" not in message, message
     assert shown in message, message
 
 

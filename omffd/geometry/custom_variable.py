@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 
 __all__ = ["CustomVariable"]
@@ -46,7 +47,7 @@ class CustomVariable(FixedOptions):
 
     def __init__(self, name, func, jacobian, value):
         if not isinstance(name, str) or not name:
-            raise TypeError(f"name must be a non-empty str, got {name!r}")
+            raise TypeError(f"name must be a non-empty str, got {plain(name)}")
         if not callable(func) or not callable(jacobian):
             raise TypeError(f"custom variable {name!r}: func and jacobian must be callable")
         self._name, self._func, self._jacobian = name, func, jacobian

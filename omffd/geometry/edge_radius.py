@@ -1,9 +1,13 @@
 """Leading- and trailing-edge radius proxies: circles through three surface points."""
 
+import numbers
+
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
+from omffd._validation import integer
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 from omffd.geometry.thickness_grid import _polyline
@@ -78,10 +82,11 @@ class EdgeRadius(ConstraintFunction, FixedOptions):
         if e.ndim != 2 or e.shape[1] != 3 or e.shape[0] < 2 or o.shape != e.shape:
             raise ValueError(f"edge and opposite must both have shape (L, 3) with L >= 2, got "
                              f"{e.shape} and {o.shape}")
-        if isinstance(n_span, bool) or int(n_span) != n_span or n_span < 1:
-            raise ValueError(f"n_span must be an integer >= 1, got {n_span!r}")
+        integer(n_span, "n_span", lo=1)
+        if isinstance(offset, (bool, np.bool_)) or not isinstance(offset, numbers.Real):
+            raise TypeError(f"offset must be a number in (0, 0.5) chords, got {plain(offset)}")
         if not 0.0 < offset < 0.5:
-            raise ValueError(f"offset must lie in (0, 0.5) chords, got {offset!r}")
+            raise ValueError(f"offset must lie in (0, 0.5) chords, got {plain(offset)}")
         self._size = int(n_span)
         a, b = _polyline(e, self._size), _polyline(o, self._size)
         chord = b - a

@@ -4,6 +4,7 @@ import types
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.custom_variable import CustomVariable
@@ -57,7 +58,7 @@ class Geometry(FixedOptions):
 
     def __init__(self, outside="fixed"):
         if outside not in ("fixed", "error"):
-            raise ValueError(f"outside must be 'fixed' or 'error', got {outside!r}")
+            raise ValueError(f"outside must be 'fixed' or 'error', got {plain(outside)}")
         self._outside = outside
         self._blocks = {}
         self._point_sets = {}
@@ -115,7 +116,7 @@ class Geometry(FixedOptions):
         LatticeBlock
         """
         if not isinstance(name, str) or not name:
-            raise TypeError(f"lattice name must be a non-empty str, got {name!r}")
+            raise TypeError(f"lattice name must be a non-empty str, got {plain(name)}")
         if name in self._blocks:
             raise ValueError(f"a lattice named {name!r} already exists")
         if self._point_sets or self._constraints:
@@ -161,7 +162,7 @@ class Geometry(FixedOptions):
 
     def _new_variable(self, name):
         if not isinstance(name, str) or not name:
-            raise TypeError(f"variable name must be a non-empty str, got {name!r}")
+            raise TypeError(f"variable name must be a non-empty str, got {plain(name)}")
         if name in self._owner:
             raise ValueError(f"a variable named {name!r} already exists")
 
@@ -261,7 +262,7 @@ class Geometry(FixedOptions):
             Undeformed coordinates; each point moves with the innermost lattice around it.
         """
         if not isinstance(name, str) or not name:
-            raise TypeError(f"point set name must be a non-empty str, got {name!r}")
+            raise TypeError(f"point set name must be a non-empty str, got {plain(name)}")
         if not self._blocks:
             raise ValueError("add a lattice before the point sets")
         if name in self._constraints:
@@ -282,7 +283,7 @@ class Geometry(FixedOptions):
             Divide by the value on the undeformed geometry (1.0 is "unchanged").
         """
         if not isinstance(name, str) or not name:
-            raise TypeError(f"constraint name must be a non-empty str, got {name!r}")
+            raise TypeError(f"constraint name must be a non-empty str, got {plain(name)}")
         if name in self._constraints or name in self._point_sets:
             raise ValueError(f"a constraint or point set named {name!r} already exists")
         if not isinstance(constraint, ConstraintFunction):
@@ -327,7 +328,7 @@ class Geometry(FixedOptions):
         for k, v in values.items():
             v = np.asarray(v, dtype=float).reshape(-1)
             if v.shape != self._values[k].shape or not np.all(np.isfinite(v)):
-                raise ValueError(f"variable {k!r} needs {self._values[k].size} finite values, "
+                raise ValueError(f"variable {plain(k)} needs {self._values[k].size} finite values, "
                                  f"got shape {np.shape(values[k])}")
             self._values[k] = v.copy()
         dps, jacs = [], []

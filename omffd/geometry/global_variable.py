@@ -2,7 +2,9 @@
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
+from omffd._validation import integer
 from omffd.basis import BSplineBasis
 
 __all__ = ["GlobalVariable"]
@@ -59,13 +61,11 @@ class GlobalVariable(FixedOptions):
 
     def __init__(self, name, kind, n_control=1, value=None, degree=1):
         if not isinstance(name, str) or not name:
-            raise TypeError(f"name must be a non-empty str, got {name!r}")
+            raise TypeError(f"name must be a non-empty str, got {plain(name)}")
         if kind not in KINDS:
-            raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
-        if isinstance(n_control, bool) or int(n_control) != n_control or n_control < 1:
-            raise ValueError(f"n_control must be an integer >= 1, got {n_control!r}")
-        if int(degree) != degree or degree < 1:
-            raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+            raise ValueError(f"kind must be one of {KINDS}, got {plain(kind)}")
+        integer(n_control, "n_control", lo=1)
+        integer(degree, "degree", lo=1)
         self._name, self._kind, self._size = name, kind, int(n_control)
         self._value = self.check(_BASELINE[kind] if value is None else value)
         self._value.setflags(write=False)

@@ -4,6 +4,7 @@ import types
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 from omffd.geometry.section_transform import SectionTransform
 from omffd.lattice.lattice import Lattice
@@ -52,7 +53,7 @@ class LatticeBlock(FixedOptions):
         if lattice.dim != 3:
             raise ValueError(f"lattice {name!r} must be a 3-D omffd.Lattice")
         if global_mode not in _MODES:
-            raise ValueError(f"global_mode must be one of {_MODES}, got {global_mode!r}")
+            raise ValueError(f"global_mode must be one of {_MODES}, got {plain(global_mode)}")
         if global_mode == "pilots" and manipulation is None:
             raise ValueError(f"lattice {name!r}: global_mode='pilots' needs pilots")
         if manipulation is not None:

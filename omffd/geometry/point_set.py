@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
 
 __all__ = ["PointSet"]
@@ -43,7 +44,7 @@ class PointSet(FixedOptions):
 
     def __init__(self, points, blocks, outside="fixed", name="points"):
         if outside not in _OUTSIDE:
-            raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+            raise ValueError(f"outside must be one of {_OUTSIDE}, got {plain(outside)}")
         pts = np.array(points, dtype=float)
         if pts.ndim == 1 and pts.size % 3 == 0:
             pts = pts.reshape(-1, 3)

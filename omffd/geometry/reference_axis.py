@@ -1,8 +1,12 @@
 """Reference axis: a B-spline curve along a lifting surface (e.g. its quarter-chord line)."""
 
+import numbers
+
 import numpy as np
 
+from omffd._messages import plain
 from omffd._properties import FixedOptions, read_only
+from omffd._validation import integer
 from omffd.basis import BSplineBasis
 from omffd.lattice.lattice import Lattice
 
@@ -17,7 +21,7 @@ _NEWTON = 8
 def axis_index(value, name):
     """Return the coordinate index 0, 1 or 2 of ``value`` ("x", "y", "z" or an int)."""
     if isinstance(value, (bool, np.bool_)) or value not in _AXES:
-        raise ValueError(f"{name} must be one of 'x', 'y', 'z', 0, 1, 2, got {value!r}")
+        raise ValueError(f"{name} must be one of 'x', 'y', 'z', 0, 1, 2, got {plain(value)}")
     return _AXES[value]
 
 
@@ -73,8 +77,7 @@ class ReferenceAxis(FixedOptions):
         if np.any(seg == 0):
             raise ValueError(f"points {int(np.flatnonzero(seg == 0)[0])} and "
                              f"{int(np.flatnonzero(seg == 0)[0]) + 1} coincide")
-        if int(degree) != degree or degree < 1:
-            raise ValueError(f"degree must be an integer >= 1, got {degree!r}")
+        integer(degree, "degree", lo=1)
         s_i, c_i = axis_index(span_axis, "span_axis"), axis_index(chord_axis, "chord_axis")
         if s_i == c_i:
             raise ValueError("span_axis and chord_axis must differ")
@@ -139,15 +142,19 @@ class ReferenceAxis(FixedOptions):
             raise ValueError(f"lattice must be a 3-D omffd.Lattice, got a {lattice.dim}-D one")
         if isinstance(direction, (bool, np.bool_)) or direction not in _DIRECTIONS:
             raise ValueError(f"direction must be one of 'i', 'j', 'k', 0, 1, 2, got "
-                             f"{direction!r}")
+                             f"{plain(direction)}")
         d = _DIRECTIONS[direction]
         cp = np.moveaxis(np.asarray(lattice.control_points), d, 0).reshape(
             lattice.shape[d], -1, 3)
         pts = cp.mean(axis=1)
         if chord_fraction is not None:
+            if isinstance(chord_fraction, (bool, np.bool_)) or not isinstance(
+                    chord_fraction, numbers.Real):
+                raise TypeError(f"chord_fraction must be a number in [0, 1], got "
+                                f"{plain(chord_fraction)}")
             f = float(chord_fraction)
             if not 0.0 <= f <= 1.0:
-                raise ValueError(f"chord_fraction must lie in [0, 1], got {chord_fraction!r}")
+                raise ValueError(f"chord_fraction must lie in [0, 1], got {plain(chord_fraction)}")
             c = axis_index(chord_axis, "chord_axis")
             lo, hi = cp[:, :, c].min(axis=1), cp[:, :, c].max(axis=1)
             pts[:, c] = lo + f * (hi - lo)

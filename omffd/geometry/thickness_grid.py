@@ -4,6 +4,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from omffd._properties import FixedOptions, read_only
+from omffd._validation import integer
 from omffd.geometry.constraint_function import ConstraintFunction
 from omffd.geometry.ray_cast import ray_intersections
 
@@ -38,8 +39,7 @@ def stations(le, te, n_span, n_chord):
         raise ValueError(f"le and te must both have shape (L, 3) with L >= 2, got "
                          f"{le.shape} and {te.shape}")
     for name, k in (("n_span", n_span), ("n_chord", n_chord)):
-        if isinstance(k, bool) or int(k) != k or k < 1:
-            raise ValueError(f"{name} must be an integer >= 1, got {k!r}")
+        integer(k, name, lo=1)
     a, b = _polyline(le, int(n_span)), _polyline(te, int(n_span))
     f = np.linspace(0.0, 1.0, int(n_chord))[None, :, None]
     return (1 - f) * a[:, None, :] + f * b[:, None, :]

@@ -32,6 +32,7 @@ import importlib
 import importlib.util
 import os
 
+from omffd._messages import plain
 from omffd.io.atomic_file import AtomicFile, check_writable
 
 __all__ = ["check_mesh_output", "mesh_format", "read_mesh", "write_mesh"]
@@ -196,11 +197,11 @@ def mesh_format(path, file_format=None):
                          f"{' '.join(_EXTENSIONS)}")
     if file_format is not None:
         if file_format not in WRITERS:
-            raise ValueError(f"cannot write {name}: unknown mesh format {file_format!r}; "
+            raise ValueError(f"cannot write {name}: unknown mesh format {plain(file_format)}; "
                              f"known formats: {', '.join(WRITERS)}")
         return file_format
     if ext not in _EXTENSIONS:
-        what = f"unknown mesh extension {ext!r}" if ext else "no extension"
+        what = f"unknown mesh extension {plain(ext)}" if ext else "no extension"
         raise ValueError(f"cannot write {name}: {what}; known mesh extensions: "
                          f"{' '.join(_EXTENSIONS)}")
     return _EXTENSIONS[ext]

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["check_orientation", "detect_affine"]
 
 
@@ -66,5 +68,5 @@ def check_orientation(lattice):
         where = u[np.flatnonzero(bad)[0]]
         raise ValueError(
             "control_points form an inverted or degenerate lattice: the Jacobian "
-            f"determinant changes sign or vanishes near parameter {np.round(where, 4)}"
+            f"determinant changes sign or vanishes near parameter {plain(np.round(where, 4))}"
         )

@@ -87,7 +87,7 @@ def lattice_bases(shape, degree, basis, knots):
     """
     dim = len(shape)
     if not isinstance(basis, str) or basis not in _BASES:
-        raise ValueError(f"basis must be one of {_BASES}, got {basis!r}")
+        raise ValueError(f"basis must be one of {_BASES}, got {plain(basis)}")
     for d, n in enumerate(shape):
         if n < 2:
             raise ValueError(f"a lattice needs at least 2 control points per direction; "
@@ -187,7 +187,7 @@ def as_damping(damping, dim):
     if isinstance(damping, numbers.Real) and not isinstance(damping, (bool, np.bool_)):
         damping = Damping(float(damping))
     if damping is not None and not isinstance(damping, Damping):
-        raise TypeError(f"damping must be a Damping, a float or None, got {damping!r}")
+        raise TypeError(f"damping must be a Damping, a float or None, got {plain(damping)}")
     if damping is not None:
         damping.check_dim(dim)
     return damping

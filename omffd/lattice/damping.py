@@ -64,18 +64,18 @@ class Damping:
                     isinstance(d, (bool, np.bool_)) or not isinstance(d, numbers.Integral)
                     for d in directions):
                 raise TypeError(f"directions must be a sequence of ints (parametric "
-                                f"directions), got {directions!r}")
+                                f"directions), got {plain(directions)}")
             directions = tuple(int(d) for d in directions)
             if any(d < 0 for d in directions):
-                raise ValueError(f"directions must be >= 0, got {directions!r}")
+                raise ValueError(f"directions must be >= 0, got {plain(directions)}")
         self._directions = directions
         if isinstance(sides, str):
             if sides not in _SIDES:
-                raise ValueError(f"sides must be one of {_SIDES}, got {sides!r}")
+                raise ValueError(f"sides must be one of {_SIDES}, got {plain(sides)}")
         elif not isinstance(sides, (list, tuple)) or any(
                 not isinstance(x, str) or x not in _SIDES for x in sides):
             raise ValueError(f"sides must be one of {_SIDES} or a sequence of them, got "
-                             f"{sides!r}")
+                             f"{plain(sides)}")
         else:
             sides = tuple(sides)
         self._sides = sides
@@ -114,7 +114,7 @@ class Damping:
         """
         dirs = tuple(range(dim)) if self._directions is None else self._directions
         if any(d >= dim for d in dirs):
-            raise ValueError(f"directions must be in 0..{dim - 1}, got {self._directions!r}")
+            raise ValueError(f"directions must be in 0..{dim - 1}, got {plain(self._directions)}")
         w = self._width
         width = np.broadcast_to(w, (dim,)) if w.ndim == 0 else w
         if width.size != dim:

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["face_indices", "face_names"]
 
 
@@ -27,10 +29,10 @@ def _checked_faces(faces, dim, name):
         return names if faces == "all" else _checked_faces([faces], dim, name)
     if not isinstance(faces, (list, tuple, np.ndarray)):
         raise TypeError(f"{name} must be 'all', a face name or a list of {names}, got "
-                        f"{faces!r}")
+                        f"{plain(faces)}")
     for f in faces:
         if not isinstance(f, str) or f not in names:
-            raise ValueError(f"{name} must be 'all' or a list of {names}, got {f!r}")
+            raise ValueError(f"{name} must be 'all' or a list of {names}, got {plain(f)}")
     return list(faces)
 
 

@@ -20,6 +20,7 @@ displacement of embedded points towards the border.
 import numpy as np
 from scipy.special import comb
 
+from omffd._messages import plain
 from omffd._parallel import parallel
 from omffd.lattice.evaluation import tensor_functions
 
@@ -248,7 +249,7 @@ def lattice_gradient_grams(lattice, params, weights, method="auto"):
         ``sum_i w_i d b_a / d x_k  d b_b / d x_l`` over the cell's points.
     """
     if not isinstance(method, str) or method not in _METHODS:
-        raise ValueError(f"method must be 'auto', 'moments' or 'direct', got {method!r}")
+        raise ValueError(f"method must be 'auto', 'moments' or 'direct', got {plain(method)}")
     if method == "moments" and not _moments_apply(lattice):
         raise ValueError("method 'moments' needs an affine lattice of degree <= 5")
     order, starts, first = lattice.cell_groups(params)

@@ -167,7 +167,7 @@ def locate_points(lattice, points, outside="fixed", tol=1e-12):
     inside : (N,) bool ndarray
     """
     if not isinstance(outside, str) or outside not in _OUTSIDE:
-        raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+        raise ValueError(f"outside must be one of {_OUTSIDE}, got {plain(outside)}")
     if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, numbers.Real) or not (
             0 <= tol < 0.5):
         raise ValueError(f"tol must be a float in [0, 0.5), got {plain(tol)}")

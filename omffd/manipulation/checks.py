@@ -80,7 +80,7 @@ def check_options(space, method, energy, poisson, freeze, fixed, symmetry, const
     if not isinstance(method, str) or method not in METHODS:
         hint = (" (large rotations: omffd.manipulation.CorotationalManipulation)"
                 if method == "corotational" else "")
-        raise ValueError(f"method must be one of {METHODS}, got {method!r}{hint}")
+        raise ValueError(f"method must be one of {METHODS}, got {plain(method)}{hint}")
     linear, geometric = _split_constraints(constraints)
     return ManipulationOptions(
         method=method, energy=_check_energy(energy), poisson=check_poisson(poisson),
@@ -92,7 +92,7 @@ def check_options(space, method, energy, poisson, freeze, fixed, symmetry, const
 def _check_energy(energy):
     if isinstance(energy, str):
         if energy != "box":
-            raise ValueError(f"energy must be 'box' or an EnergyDomain, got {energy!r}")
+            raise ValueError(f"energy must be 'box' or an EnergyDomain, got {plain(energy)}")
         return EnergyDomain.box()
     if not isinstance(energy, EnergyDomain):
         raise TypeError(f"energy must be 'box' or an EnergyDomain, got {type(energy).__name__}")
@@ -112,7 +112,7 @@ def _check_freeze(freeze, space):
         return None
     if not isinstance(freeze, (str, list, tuple)):
         raise TypeError(f"freeze must be None, 'all', a face name or a list of face names, got "
-                        f"{freeze!r}")
+                        f"{plain(freeze)}")
     try:
         space.border_indices(freeze)  # checks the names (an RBF space has no faces: an error)
     except ValueError as err:
@@ -140,14 +140,14 @@ def _check_symmetry(symmetry, dim):
         return ()
     if not isinstance(symmetry, (list, tuple)) or len(symmetry) == 0:
         raise TypeError(f"symmetry must be an (axis, value) pair or a list of them, got "
-                        f"{symmetry!r}")
+                        f"{plain(symmetry)}")
     single = len(symmetry) == 2 and not isinstance(symmetry[0], (list, tuple))
     planes = [symmetry] if single else list(symmetry)
     out = []
     for j, plane in enumerate(planes):
         where = "symmetry" if single else f"symmetry[{j}]"
         if not isinstance(plane, (list, tuple)) or len(plane) != 2:
-            raise TypeError(f"{where} must be an (axis, value) pair, got {plane!r}")
+            raise TypeError(f"{where} must be an (axis, value) pair, got {plain(plane)}")
         axis, value = plane
         allowed = list(range(dim)) + list(AXES[:dim])
         if isinstance(axis, (bool, np.bool_)) or axis not in allowed:

@@ -62,7 +62,7 @@ class EnergyDomain(FixedOptions):
 
     def __init__(self, kind, points=None, weights=None, order=None, comm=None):
         if not isinstance(kind, str) or kind not in _KINDS:
-            raise ValueError(f"kind must be one of {_KINDS}, got {kind!r}; build an "
+            raise ValueError(f"kind must be one of {_KINDS}, got {plain(kind)}; build an "
                              "EnergyDomain with EnergyDomain.box(), .points(), .mesh_nodes() "
                              "or .distance()")
         if order is not None and (isinstance(order, (bool, np.bool_))
@@ -80,10 +80,10 @@ class EnergyDomain(FixedOptions):
             pts = w = None
         else:
             if order is not None:
-                raise ValueError(f"order applies to kind 'box' only, not {kind!r}")
+                raise ValueError(f"order applies to kind 'box' only, not {plain(kind)}")
             if points is None:
-                raise ValueError(f"an EnergyDomain of kind {kind!r} needs points")
-            with collective(comm, f"EnergyDomain {kind!r}"):
+                raise ValueError(f"an EnergyDomain of kind {plain(kind)} needs points")
+            with collective(comm, f"EnergyDomain {plain(kind)}"):
                 pts = _check_points(points)
                 w = np.ones(pts.shape[0]) if weights is None else _check_weights(weights,
                                                                                  pts.shape[0])
@@ -168,7 +168,7 @@ class EnergyDomain(FixedOptions):
             if v0 is not None:
                 v0 = _check_real(v0, "v0")
                 if not v0 > 0:
-                    raise ValueError(f"v0 must be positive, got {v0!r}")
+                    raise ValueError(f"v0 must be positive, got {plain(v0)}")
         if v0 is None:
             if global_size(pts.shape[0], comm) == 0:  # the same on every rank
                 raise ValueError("EnergyDomain.mesh_nodes needs at least one node")
@@ -213,7 +213,7 @@ class EnergyDomain(FixedOptions):
             if d0 is not None:
                 d0 = _check_real(d0, "d0")
                 if not d0 > 0:
-                    raise ValueError(f"d0 must be positive, got {d0!r}")
+                    raise ValueError(f"d0 must be positive, got {plain(d0)}")
             d = cKDTree(obj).query(pts)[0] if pts.shape[0] else np.zeros(0)
         if global_size(pts.shape[0], comm) == 0:  # the same on every rank
             raise ValueError("EnergyDomain.distance needs at least one point")

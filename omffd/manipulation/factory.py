@@ -1,5 +1,6 @@
 """One entry point for every manipulation of the library, chosen by ``method``."""
 
+from omffd._messages import plain
 from omffd.manipulation.corotational import CorotationalManipulation
 from omffd.manipulation.direct_manipulation import DirectManipulation
 
@@ -38,7 +39,7 @@ def make_manipulation(space, pilots, method="physics", **options):
     False
     """
     if not isinstance(method, str) or method not in MANIPULATION_METHODS:
-        raise ValueError(f"method must be one of {MANIPULATION_METHODS}, got {method!r}")
+        raise ValueError(f"method must be one of {MANIPULATION_METHODS}, got {plain(method)}")
     if method == "corotational":
         return CorotationalManipulation(space, pilots, **options)
     return DirectManipulation(space, pilots, method, **options)

@@ -42,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.mesh.volumes import _check_cells, structured_cells
 
 __all__ = [
@@ -176,7 +177,7 @@ def cell_quality(points, cells, cell_type):
     dim = 2 if cell_type in ("triangle", "quad") else 3
     if points.shape[1] != dim:
         raise ValueError(
-            f"cell_quality needs {dim}-D points for cell_type {cell_type!r}, got "
+            f"cell_quality needs {dim}-D points for cell_type {plain(cell_type)}, got "
             f"{points.shape[1]}-D (the Jacobian of a surface cell has no sign)"
         )
     corners = _CORNERS[cell_type]

@@ -151,7 +151,7 @@ class SpringAnalogy(FixedOptions):
                  tension="isotropic"):
         points, cells = _check_cells(points, cells, cell_type)
         if cell_type in ("triangle", "quad") and points.shape[1] != 2:
-            raise ValueError(f"cell_type {cell_type!r} needs 2-D points, got "
+            raise ValueError(f"cell_type {plain(cell_type)} needs 2-D points, got "
                              f"{points.shape[1]}-D")
         if not (np.isfinite(torsion) and torsion >= 0.0):
             raise ValueError(f"torsion must be a finite weight >= 0, got {plain(torsion)}")
@@ -304,9 +304,9 @@ class SpringAnalogy(FixedOptions):
             For out-of-range or repeated node numbers, wrong shapes, or bad options.
         """
         n, dim = self._points.shape
-        fixed = np.asarray(fixed)
+        given, fixed = fixed, np.asarray(fixed)
         if fixed.ndim != 1 or not np.issubdtype(fixed.dtype, np.integer):
-            raise ValueError(f"fixed must be a 1-D array of node numbers, got {fixed!r:.60}")
+            raise ValueError(f"fixed must be a 1-D array of node numbers, got {plain(given, 60)}")
         if fixed.size and (fixed.min() < 0 or fixed.max() >= n):
             raise ValueError(f"fixed node numbers must lie in [0, {n - 1}]")
         if np.unique(fixed).size != fixed.size:
@@ -316,7 +316,7 @@ class SpringAnalogy(FixedOptions):
             raise ValueError(f"displacement must have shape {(fixed.size, dim)} (one row per "
                              f"fixed node), got {disp.shape}")
         if method not in _METHODS:
-            raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+            raise ValueError(f"method must be one of {_METHODS}, got {plain(method)}")
         if relaxation is not None and not 0.0 < relaxation < 2.0:
             raise ValueError(f"relaxation must lie in (0, 2), got {plain(relaxation)}")
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:

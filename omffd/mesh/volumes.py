@@ -32,6 +32,8 @@ Examples
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = [
     "CELL_NODES",
     "cell_measures",
@@ -96,11 +98,12 @@ def _check_cells(points, cells, cell_type):
     if points.ndim != 2 or points.shape[1] not in (2, 3):
         raise ValueError(f"points must be an (N, 2) or (N, 3) array, got shape {points.shape}")
     if cell_type not in CELL_NODES:
-        raise ValueError(f"cell_type must be one of {tuple(CELL_NODES)}, got {cell_type!r}")
+        raise ValueError(f"cell_type must be one of {tuple(CELL_NODES)}, got {plain(cell_type)}")
     cells = np.asarray(cells)
     if cells.ndim != 2 or cells.shape[1] != CELL_NODES[cell_type]:
         raise ValueError(
-            f"cells of type {cell_type!r} must be an (n, {CELL_NODES[cell_type]}) integer array, "
+            f"cells of type {plain(cell_type)} must be an (n, {CELL_NODES[cell_type]}) integer "
+            "array, "
             f"got shape {cells.shape}"
         )
     if cells.size and not np.issubdtype(cells.dtype, np.integer):
@@ -111,7 +114,7 @@ def _check_cells(points, cells, cell_type):
             f"max {cells.max()})"
         )
     if cell_type in ("tetra", "hexahedron") and points.shape[1] != 3:
-        raise ValueError(f"cell_type {cell_type!r} needs 3-D points, got {points.shape[1]}-D")
+        raise ValueError(f"cell_type {plain(cell_type)} needs 3-D points, got {points.shape[1]}-D")
     return points, cells.astype(np.intp, copy=False)
 
 

@@ -46,6 +46,8 @@ from importlib import resources
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from omffd._messages import plain
+
 __all__ = ["WingSections", "dlr_f4_sections", "read_wing_sections", "wing_surface",
            "wing_triangulation"]
 
@@ -94,7 +96,7 @@ class WingSections:
         """
         y = np.asarray(y, dtype=float)
         if y.ndim != 1 or y.size < 2 or np.any(np.diff(y) <= 0):
-            raise ValueError(f"y must hold at least 2 strictly increasing stations, got {y}")
+            raise ValueError(f"y must hold at least 2 strictly increasing stations, got {plain(y)}")
         if len(upper) != y.size or len(lower) != y.size:
             raise ValueError(f"need one upper and one lower surface per station ({y.size}), got "
                              f"{len(upper)} and {len(lower)}")
@@ -218,7 +220,7 @@ def read_wing_sections(directory, *, scale=1.0):
         header = content.split("\n", 1)[0].strip().replace(" ", "")
         if header != "xup,zup,xlow,zlow":
             raise ValueError(f"section file {str(files[stem])!r} must have the header "
-                             f"xup,zup,xlow,zlow, got {header!r}")
+                             f"xup,zup,xlow,zlow, got {plain(header)}")
         data = np.loadtxt(io.StringIO(content), delimiter=",", skiprows=1, ndmin=2) * scale
         upper.append(data[:, :2])
         lower.append(data[:, 2:])

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.geometry.custom_variable import CustomVariable
 from omffd.geometry.edge_radius import EdgeRadius
 from omffd.geometry.enclosed_volume import EnclosedVolume
@@ -108,7 +109,8 @@ class MPhysGeometry(GeometryComp):
             and the points are embedded at the first run.
         """
         if not isinstance(discipline, str) or not discipline:
-            raise TypeError(f"{self.msginfo}: discipline must be a non-empty str")
+            raise TypeError(f"{self.msginfo}: discipline must be a non-empty str, got "
+                            f"{plain(discipline)}")
         if self.options["naming"] == "mphys":
             self.add_coordinates(f"x_{discipline}0_geometry_output",
                                  f"x_{discipline}0_geometry_input", points)

@@ -6,6 +6,7 @@ import numpy as np
 import openmdao.api as om
 
 from omffd._linear import apply_real_linear
+from omffd._messages import plain
 from omffd.parallel.communicator import allreduce_sum, collective
 from omffd.space import Space, SpaceEmbedding
 
@@ -118,7 +119,7 @@ class LatticeToMeshComp(om.ExplicitComponent):
         out = {}
         for name, pts in points.items():
             if not isinstance(name, str):
-                raise TypeError(f"{self.msginfo}: point set names must be str, got {name!r}")
+                raise TypeError(f"{self.msginfo}: point set names must be str, got {plain(name)}")
             if isinstance(pts, SpaceEmbedding):
                 if pts.space is not space:
                     raise ValueError(f"{self.msginfo}: point set {name!r} is embedded in "

@@ -6,6 +6,8 @@ rank a contiguous block of nearly equal size, in rank order, so that the blocks 
 rank by rank are the whole array again.
 """
 
+from omffd._validation import integer
+
 __all__ = ["block_slice"]
 
 
@@ -27,22 +29,25 @@ def block_slice(n, comm=None, rank=None, size=None):
     -------
     slice
 
+    Raises
+    ------
+    TypeError
+        If ``n``, ``rank`` or ``size`` is not an integer (Python or numpy).
+    ValueError
+        If one is out of range.
+
     Examples
     --------
     >>> [block_slice(10, rank=r, size=3) for r in range(3)]
     [slice(0, 4, None), slice(4, 7, None), slice(7, 10, None)]
     """
-    if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-        raise ValueError(f"n must be an int >= 0, got {n!r}")
+    n = integer(n, "n", lo=0)
     if comm is not None:
         if rank is not None or size is not None:
             raise ValueError("give either comm or rank and size, not both")
         rank, size = comm.Get_rank(), comm.Get_size()
-    rank = 0 if rank is None else rank
-    size = 1 if size is None else size
-    if not (isinstance(size, int) and size >= 1 and isinstance(rank, int) and 0 <= rank < size):
-        raise ValueError(f"rank must be in 0..size-1 and size >= 1, got rank {rank!r}, size "
-                         f"{size!r}")
+    size = integer(1 if size is None else size, "size", lo=1)
+    rank = integer(0 if rank is None else rank, "rank", lo=0, hi=size - 1)
     base, extra = divmod(n, size)
     start = rank * base + min(rank, extra)
     return slice(start, start + base + (rank < extra))

@@ -12,6 +12,7 @@ import numbers
 from threadpoolctl import threadpool_limits
 
 from omffd import _parallel
+from omffd._messages import plain
 
 __all__ = ["thread_limit"]
 
@@ -33,7 +34,7 @@ def thread_limit(n=1):
     1
     """
     if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be an int >= 1, got {n!r}")
+        raise ValueError(f"n must be an int >= 1, got {plain(n)}")
     old = _parallel.set_limit(int(n))
     try:
         with threadpool_limits(limits=int(n), user_api="blas"):

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.space import check_points
 
 __all__ = ["rbf_gradient_grams"]
@@ -37,7 +38,7 @@ def rbf_gradient_grams(space, params, weights, method="auto"):
         ``gram[a, k, b, l] = sum_i w_i d b_a / d x_k  d b_b / d x_l``.
     """
     if method != "auto":
-        raise ValueError(f"method must be 'auto' for RBF centres, got {method!r} ('moments' "
+        raise ValueError(f"method must be 'auto' for RBF centres, got {plain(method)} ('moments' "
                          "and 'direct' are lattice assembly methods)")
     pts = check_points(params, space.dim, name="params")
     w = np.asarray(weights, dtype=float)

@@ -169,7 +169,7 @@ def support_radii(centres, value=SUPPORT_VALUE, rule="centre"):
         Support radii.
     """
     if not isinstance(rule, str) or rule not in _RULES:
-        raise ValueError(f"support must be one of {_RULES}, got {rule!r}")
+        raise ValueError(f"support must be one of {_RULES}, got {plain(rule)}")
     c = np.asarray(centres, dtype=float)
     if c.ndim != 2 or c.shape[0] < 3:
         raise ValueError(f"the support rule needs at least 3 centres (a second-nearest "

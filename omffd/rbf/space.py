@@ -126,7 +126,7 @@ class RBFSpace(Space):
         support = "centre" if support is None else support
         value = SUPPORT_VALUE if value is None else value
         if not isinstance(support, str) or support not in _SUPPORTS:
-            raise ValueError(f"support must be one of {_SUPPORTS}, got {support!r}")
+            raise ValueError(f"support must be one of {_SUPPORTS}, got {plain(support)}")
         self._polynomial = bool(polynomial)
         self._n, self._dim = c.shape
         self._n_poly = self._dim + 1 if self._polynomial else 0
@@ -254,7 +254,7 @@ class RBFSpace(Space):
 
     def _check_outside(self, outside):
         if not isinstance(outside, str) or outside not in _OUTSIDE:
-            raise ValueError(f"outside must be one of {_OUTSIDE}, got {outside!r}")
+            raise ValueError(f"outside must be one of {_OUTSIDE}, got {plain(outside)}")
 
     def locate(self, points, outside="fixed"):
         """Validate points and tell which are deformed (the ``Lattice.locate`` interface).
@@ -381,7 +381,8 @@ class RBFSpace(Space):
         None
             Never returns.
         """
-        raise ValueError(f"freeze needs a lattice (faces {faces!r}): RBF centres have no faces; "
+        raise ValueError(f"freeze needs a lattice (faces {plain(faces)}): RBF centres have no "
+                         "faces; "
                          "use fixed= with centre indices")
 
     def __repr__(self):

@@ -31,15 +31,21 @@ def test_block_slices_cover_the_items_in_rank_order_with_sizes_within_one(n, siz
     assert max(lengths) - min(lengths) <= 1
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"n": -1}, "n must be an int >= 0"),
-    ({"n": 2.0}, "n must be an int >= 0"),
-    ({"n": 4, "rank": 2, "size": 2}, "rank must be in 0..size-1"),
-    ({"n": 4, "rank": 0, "size": 0}, "rank must be in 0..size-1"),
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"n": -1}, ValueError, r"^n must be an integer >= 0, got -1$"),
+    ({"n": 2.0}, TypeError, r"^n must be an integer >= 0, got 2.0$"),
+    ({"n": 4, "rank": 2, "size": 2}, ValueError, r"^rank must be an integer in 0..1, got 2$"),
+    ({"n": 4, "rank": 0, "size": 0}, ValueError, r"^size must be an integer >= 1, got 0$"),
+    ({"n": 4, "rank": "0", "size": 2}, TypeError, r"^rank must be an integer in 0..1, got '0'$"),
 ])
-def test_block_slice_rejects_bad_arguments(kwargs, match):
-    with pytest.raises(ValueError, match=match):
+def test_block_slice_rejects_bad_arguments(kwargs, error, match):
+    with pytest.raises(error, match=match):
         block_slice(**kwargs)
+
+
+def test_block_slice_takes_numpy_integers():
+    # n = points.shape[0] // 2 or a rank from an array used to be refused ("n must be an int")
+    assert block_slice(np.int64(10), rank=np.int64(2), size=np.int32(3)) == slice(7, 10)
 
 
 def test_serial_median_is_numpys_and_bad_values_are_refused(rng):
