@@ -24,6 +24,8 @@ import os
 import stat
 import tempfile
 
+from omffd._properties import FixedOptions, read_only
+
 __all__ = ["AtomicFile", "check_writable"]
 
 _log = logging.getLogger(__name__)
@@ -93,7 +95,7 @@ def _renamed(err, path, tmp):
     return type(err)(err.errno, reason, path)  # "[Errno 28] No space left on device: 'path'"
 
 
-class AtomicFile:
+class AtomicFile(FixedOptions):
     """Context manager giving a temporary path that replaces ``path`` on success.
 
     Parameters
@@ -126,38 +128,44 @@ class AtomicFile:
     """
 
     def __init__(self, path, suffix=""):
-        self.path = os.fspath(path)
-        self.target = check_writable(self.path)
-        self.suffix = str(suffix)
-        self.tmp = None
+        self._path = os.fspath(path)
+        self._target = check_writable(self._path)
+        self._suffix = str(suffix)
+        self._tmp = None
+
+    path = read_only("_path", "str: The target as given.")
+    target = read_only("_target", "str: The file that is replaced (``path`` with symbolic links "
+                                  "resolved).")
+    suffix = read_only("_suffix", "str: Ending of the temporary file's name.")
+    tmp = read_only("_tmp", "str or None: The temporary file while the ``with`` block runs.")
 
     def __enter__(self):
         """Create the temporary file and return its path."""
-        directory, base = os.path.split(self.target)
+        directory, base = os.path.split(self._target)
         try:
-            fd, self.tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.",
-                                            suffix=self.suffix)
+            fd, self._tmp = tempfile.mkstemp(dir=directory, prefix=f".{base}.",
+                                             suffix=self._suffix)
         except OSError as err:
-            raise _renamed(err, self.path, None) from None
+            raise _renamed(err, self._path, None) from None
         os.close(fd)
-        return self.tmp
+        return self._tmp
 
     def __exit__(self, exc_type, exc, tb):
         """Move the finished file into place, or remove it after an error."""
-        tmp, self.tmp = self.tmp, None
+        tmp, self._tmp = self._tmp, None
         try:
             if exc_type is None:
                 self._finish(tmp)
         except OSError as err:
-            raise _renamed(err, self.path, tmp) from None
+            raise _renamed(err, self._path, tmp) from None
         finally:
             try:
                 if os.path.lexists(tmp):
                     os.unlink(tmp)
             except OSError:  # pragma: no cover - a directory that turned read-only
-                _log.warning("could not remove the temporary file of %s", self.path)
+                _log.warning("could not remove the temporary file of %s", self._path)
         if isinstance(exc, OSError):
-            raise _renamed(exc, self.path, tmp) from None
+            raise _renamed(exc, self._path, tmp) from None
         return False
 
     def hide(self, text):
@@ -176,16 +184,16 @@ class AtomicFile:
         str
             ``text`` unchanged outside the ``with`` block.
         """
-        if self.tmp is None:
+        if self._tmp is None:
             return text
-        return text.replace(self.tmp, self.path).replace(os.path.basename(self.tmp),
-                                                          os.path.basename(self.path))
+        return text.replace(self._tmp, self._path).replace(os.path.basename(self._tmp),
+                                                          os.path.basename(self._path))
 
     def _finish(self, tmp):
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         try:
-            old = os.stat(self.target)
+            old = os.stat(self._target)
         except FileNotFoundError:
             old = None
         if old is None:
@@ -197,10 +205,10 @@ class AtomicFile:
                 try:
                     os.chown(tmp, old.st_uid, old.st_gid)
                 except PermissionError:
-                    _log.debug("could not keep the owner of %s", self.path)
-        os.replace(tmp, self.target)
+                    _log.debug("could not keep the owner of %s", self._path)
+        os.replace(tmp, self._target)
         if os.name == "posix":  # make the rename itself durable
-            fd = os.open(os.path.dirname(self.target), os.O_RDONLY)
+            fd = os.open(os.path.dirname(self._target), os.O_RDONLY)
             try:
                 os.fsync(fd)
             finally:

@@ -5,6 +5,8 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from omffd._properties import FixedOptions, read_only
+
 __all__ = ["KKTSolver", "dependent_rows"]
 
 _DENSE_LIMIT = 8000
@@ -40,7 +42,7 @@ def dependent_rows(c, tol=1e-9):
     return np.sort(piv[rank:])
 
 
-class KKTSolver:
+class KKTSolver(FixedOptions):
     """Minimize ``1/2 u^T H u`` subject to ``C u = r``, factorized once.
 
     The KKT matrix ``[[H, C^T], [C, 0]]`` (Eq. (32), up to the factor 2) is factorized by a
@@ -57,21 +59,21 @@ class KKTSolver:
 
     def __init__(self, hessian, constraints):
         nfree = hessian.shape[0]
-        self.n_unknowns = nfree
-        self.n_constraints = constraints.shape[0]
-        size = nfree + self.n_constraints
+        self._n_unknowns = nfree
+        self._n_constraints = constraints.shape[0]
+        size = nfree + self._n_constraints
         if size <= _DENSE_LIMIT:
             h = hessian.toarray() if sp.issparse(hessian) else np.asarray(hessian)
             kkt = np.block([[h, constraints.T],
-                            [constraints, np.zeros((self.n_constraints,) * 2)]])
+                            [constraints, np.zeros((self._n_constraints,) * 2)]])
             anorm = np.abs(kkt).sum(axis=0).max()
             lu, piv, info = sla.lapack.dgetrf(kkt)
             rcond = 0.0
             if info == 0:
                 rcond, _ = sla.lapack.dgecon(lu, anorm, norm="1")
-            self.rcond = float(rcond)
+            self._rcond = float(rcond)
             if info != 0 or rcond < _RCOND:
-                raise _singular(self.rcond)
+                raise _singular(self._rcond)
             self._lu = (lu, piv)
             self._splu = None
             self._kkt = kkt
@@ -84,13 +86,18 @@ class KKTSolver:
                 raise _singular(0.0) from err
             self._lu = None
             self._kkt = kkt
-            self.rcond = float("nan")
+            self._rcond = float("nan")
             probe = np.random.default_rng(0).standard_normal(size)
             x = self._splu.solve(probe)
             if not np.all(np.isfinite(x)) or (
                 np.linalg.norm(kkt @ x - probe) > 1e-8 * np.linalg.norm(probe)
             ):
                 raise _singular(0.0)
+
+    n_unknowns = read_only("_n_unknowns", "int: Number of unknowns ``N``.")
+    n_constraints = read_only("_n_constraints", "int: Number of constraint rows ``m``.")
+    rcond = read_only("_rcond", "float: Reciprocal 1-norm condition estimate of the dense KKT "
+                                "matrix (NaN for the sparse LU).")
 
     def solve(self, top, bottom):
         """Solve the KKT system for right-hand sides ``[top; bottom]``.
@@ -109,7 +116,7 @@ class KKTSolver:
         x = self._solve(rhs)
         for _ in range(2):  # iterative refinement: ill-conditioned pilot sets stay exact
             x = x + self._solve(rhs - self._kkt @ x)
-        return x[: self.n_unknowns], x[self.n_unknowns :]
+        return x[: self._n_unknowns], x[self._n_unknowns :]
 
     def _solve(self, rhs):
         if self._lu is not None:

@@ -195,3 +195,16 @@ def test_os_errors_name_the_target_never_the_temporary_file(tmp_path, monkeypatc
     assert info.value.errno in (13, 28) and info.value.filename == str(path)
     assert path.read_text() == "mine"
     assert os.listdir(tmp_path) == ["keep.txt"]
+
+
+def test_atomic_file_target_cannot_be_redirected(tmp_path):
+    # af.target = ... used to be accepted and skipped the checks of check_writable
+    af = AtomicFile(tmp_path / "out.xyz", suffix=".xyz")
+    for name in ("path", "target", "suffix", "tmp"):
+        with pytest.raises(AttributeError):
+            setattr(af, name, str(tmp_path / "other.xyz"))
+    with af as tmp:
+        assert af.tmp == tmp and tmp.endswith(".xyz")
+        with open(tmp, "w") as f:
+            f.write("1\n")
+    assert af.tmp is None and (tmp_path / "out.xyz").read_text() == "1\n"

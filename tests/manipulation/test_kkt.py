@@ -54,3 +54,18 @@ def test_kkt_solver_meets_its_constraints_and_is_optimal(sparse_kkt, rng):
     u, lam = solver.solve(np.zeros(n), r)
     np.testing.assert_allclose(rows @ u, r, atol=1e-12)
     np.testing.assert_allclose(hess @ u + rows.T @ lam, 0.0, atol=1e-10)
+
+
+def test_kkt_solver_and_bound_constraint_state_is_read_only(rng):
+    # solver.rcond = 1.0 or bound.target = 0.5 used to be accepted: the factorization and
+    # the constraint's scale were fixed at construction
+    solver = kkt.KKTSolver(np.eye(4), rng.standard_normal((1, 4)))
+    bound = AreaConstraint(FOIL).bind(lattice())
+    for obj, names in [(solver, ["n_unknowns", "n_constraints", "rcond", "hessian"]),
+                       (bound, ["constraint", "embedding", "name", "initial", "target",
+                                "scale"])]:
+        for name in names:
+            with pytest.raises(AttributeError):
+                setattr(obj, name, 1.0)
+    assert (solver.n_unknowns, solver.n_constraints) == (4, 1) and solver.rcond > 0
+    assert bound.target == bound.initial and bound.name == "AreaConstraint"

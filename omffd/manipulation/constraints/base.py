@@ -7,7 +7,7 @@ import scipy.sparse as sp
 
 from omffd._linear import apply_real_linear
 from omffd._messages import plain
-from omffd._properties import read_only
+from omffd._properties import FixedOptions, read_only
 
 __all__ = ["GeometricConstraint"]
 
@@ -76,7 +76,7 @@ class GeometricConstraint:
         return BoundConstraint(self, emb)
 
 
-class BoundConstraint:
+class BoundConstraint(FixedOptions):
     """A geometric constraint embedded in a space: value, gradient, Hessian in ``dP``.
 
     Parameters
@@ -88,17 +88,25 @@ class BoundConstraint:
     """
 
     def __init__(self, constraint, embedding):
-        self.constraint = constraint
-        self.embedding = embedding
-        self.name = constraint.name
+        self._constraint = constraint
+        self._embedding = embedding
+        self._name = constraint.name
         v0 = constraint._value(embedding.points)
-        self.initial = float(v0)
-        self.target = self.initial if constraint.target is None else constraint.target
+        self._initial = float(v0)
+        self._target = self._initial if constraint.target is None else constraint.target
         dim = embedding.space.dim
         self._b3 = sp.kron(embedding.blending, sp.identity(dim), format="csr")
         g0 = self._b3.T @ constraint._grad_x(embedding.points).ravel()
-        self.scale = max(float(np.linalg.norm(g0)), abs(self.initial),
+        self._scale = max(float(np.linalg.norm(g0)), abs(self._initial),
                          np.finfo(float).tiny)
+
+    constraint = read_only("_constraint", "GeometricConstraint: The constraint.")
+    embedding = read_only("_embedding", "SpaceEmbedding: Its points embedded in the space.")
+    name = read_only("_name", "str: The constraint's name.")
+    initial = read_only("_initial", "float: Its value on the undeformed geometry.")
+    target = read_only("_target", "float: The value it is held at (the constraint's target, or "
+                                  ":attr:`initial`).")
+    scale = read_only("_scale", "float: Its scale, from the gradient norm and the initial value.")
 
     def deformed(self, dP):
         """Return the constraint's points moved by ``dP`` (complex if ``dP`` is: complex step).
@@ -114,8 +122,8 @@ class BoundConstraint:
         """
         dP = np.asarray(dP)
         if not np.iscomplexobj(dP):
-            return self.embedding.deform(dP)
-        return self.embedding.points + apply_real_linear(self.embedding.displacement, dP)
+            return self._embedding.deform(dP)
+        return self._embedding.points + apply_real_linear(self._embedding.displacement, dP)
 
     def value(self, dP):
         """Constraint value at control displacement ``dP``.
@@ -129,7 +137,7 @@ class BoundConstraint:
         -------
         float or complex
         """
-        v = self.constraint._value(self.deformed(dP))
+        v = self._constraint._value(self.deformed(dP))
         return complex(v) if np.iscomplexobj(v) else float(v)
 
     def gradient(self, dP):
@@ -144,7 +152,7 @@ class BoundConstraint:
         -------
         (n*dim,) ndarray
         """
-        gx = self.constraint._grad_x(self.deformed(dP))
+        gx = self._constraint._grad_x(self.deformed(dP))
         return self._b3.T @ gx.ravel()
 
     def hessian(self, dP):
@@ -160,5 +168,5 @@ class BoundConstraint:
         (n*dim, n*dim) ndarray
             Dense.
         """
-        hx = self.constraint._hess_x(self.deformed(dP))
+        hx = self._constraint._hess_x(self.deformed(dP))
         return (self._b3.T @ (hx @ self._b3)).toarray()
