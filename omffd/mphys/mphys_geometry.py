@@ -182,7 +182,7 @@ class MPhysGeometry(GeometryComp):
         """
         self.geometry.add_global_variable(
             lattice, GlobalVariable(name, kind, n_control, value, degree))
-        self._declare()
+        self.declare_new_variables()
 
     def nom_add_custom_dv(self, name, lattice, func, jacobian, value):
         """Add a user-defined global variable (see :class:`omffd.geometry.CustomVariable`).
@@ -201,7 +201,7 @@ class MPhysGeometry(GeometryComp):
             Initial values (their number is the variable's size).
         """
         self.geometry.add_global_variable(lattice, CustomVariable(name, func, jacobian, value))
-        self._declare()
+        self.declare_new_variables()
 
     def nom_add_pilot_dv(self, name, lattice, mask=None):
         """Add pilot displacement components of ``lattice`` as input ``name``.
@@ -221,7 +221,7 @@ class MPhysGeometry(GeometryComp):
             The input's size.
         """
         size = self.geometry.add_pilot_variable(name, lattice, mask)
-        self._declare()
+        self.declare_new_variables()
         return size
 
     def nom_add_local_dv(self, name, lattice, axis="z", point_select=None):
@@ -246,7 +246,7 @@ class MPhysGeometry(GeometryComp):
             The input's size.
         """
         size = self.geometry.add_control_variable(name, lattice, axis, point_select)
-        self._declare()
+        self.declare_new_variables()
         return size
 
     # ------------------------------------------------------------------ constraints
@@ -272,7 +272,7 @@ class MPhysGeometry(GeometryComp):
 
     def _add_constraint(self, name, con, scaled):
         self.geometry.add_constraint(name, con, scaled=scaled)
-        self._declare()
+        self.declare_new_variables()
 
     def nom_add_thickness_constraints_2d(self, name, le, te, n_span, n_chord, scaled=True,
                                          surface="default", direction=(0, 0, 1)):

@@ -95,7 +95,7 @@ class GeometryComp(om.ExplicitComponent):
         pts = None if points is None else np.array(points, dtype=float).reshape(-1, 3)
         self._coords[output] = (input, pts)
         if self._geometry is not None:
-            self._declare()
+            self.declare_new_variables()
 
     def setup(self):
         """Declare the variables of the geometry, its point sets and its constraints."""
@@ -105,7 +105,7 @@ class GeometryComp(om.ExplicitComponent):
         self._declared = set()
         self._lin = None
         self._updated_at = -1
-        self._declare()
+        self.declare_new_variables()
 
     def _tags(self, kind):
         """Tags of the variables of a kind ("variable", "coordinates", "constraint")."""
@@ -118,8 +118,22 @@ class GeometryComp(om.ExplicitComponent):
             return None
         return comm
 
-    def _declare(self):
-        """Declare every input/output not yet declared in this setup."""
+    def declare_new_variables(self):
+        """Declare the inputs and outputs of what the geometry gained since the last call.
+
+        :meth:`setup` and :meth:`add_coordinates` call it; a subclass that adds lattices,
+        variables, point sets or constraints to :attr:`geometry` during setup (as the
+        ``nom_*`` methods of :class:`omffd.mphys.MPhysGeometry` do) calls it after each
+        addition. Variables declared before are left as they are.
+
+        Raises
+        ------
+        RuntimeError
+            Before setup (the geometry is known from setup on).
+        """
+        if self._geometry is None:
+            raise RuntimeError(f"{self.msginfo}: declare_new_variables is called during "
+                               "setup (after GeometryComp.setup)")
         geo, units = self._geometry, self.options["units"]
         dist = self.options["partitioned"]
         tv, tc, tk = (self._tags(k) for k in ("variable", "coordinates", "constraint"))

@@ -30,3 +30,9 @@ def test_embeddings_bound_constraints_and_geometry_cannot_be_replaced():
         mesh.embeddings["other"] = lat.embed(np.zeros((1, 2)))
     with pytest.raises(TypeError):
         cons.bound["other"] = None
+
+
+def test_declare_new_variables_is_a_setup_time_hook():
+    comp = GeometryComp()
+    with pytest.raises(RuntimeError, match="called during setup"):
+        comp.declare_new_variables()
