@@ -48,6 +48,7 @@ class CustomVariable(FixedOptions):
     def __init__(self, name, func, jacobian, value):
         if not isinstance(name, str) or not name:
             raise TypeError(f"name must be a non-empty str, got {plain(name)}")
+        name = str(name)  # a numpy str shows as np.str_('...') in messages
         if not callable(func) or not callable(jacobian):
             raise TypeError(f"custom variable {name!r}: func and jacobian must be callable")
         self._name, self._func, self._jacobian = name, func, jacobian

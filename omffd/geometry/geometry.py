@@ -15,6 +15,8 @@ from omffd.geometry.reference_axis import ReferenceAxis
 
 __all__ = ["Geometry"]
 
+_LIST = 400  # longest list of names in a message
+
 
 class Geometry(FixedOptions):
     """Several FFD lattices (siblings or nested), their variables, point sets and constraints.
@@ -117,6 +119,7 @@ class Geometry(FixedOptions):
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"lattice name must be a non-empty str, got {plain(name)}")
+        name = str(name)  # a numpy str shows as np.str_('...') in messages
         if name in self._blocks:
             raise ValueError(f"a lattice named {name!r} already exists")
         if self._point_sets or self._constraints:
@@ -124,7 +127,7 @@ class Geometry(FixedOptions):
                              "points are assigned to lattices when they are added)")
         if parent is not None and parent not in self._blocks:
             raise ValueError(f"parent {parent!r} is not a lattice of this geometry; known: "
-                             f"{list(self._blocks)}")
+                             f"{plain(list(self._blocks), _LIST)}")
         if pilots is not None and manipulation is not None:
             raise ValueError("give pilots or manipulation, not both")
         if pilots is not None:
@@ -157,7 +160,8 @@ class Geometry(FixedOptions):
             If there is no such lattice (the message lists the known ones).
         """
         if name not in self._blocks:
-            raise ValueError(f"no lattice named {name!r}; known: {list(self._blocks)}")
+            raise ValueError(f"no lattice named {plain(name)}; known: "
+                             f"{plain(list(self._blocks), _LIST)}")
         return self._blocks[name]
 
     def _new_variable(self, name):
@@ -165,6 +169,7 @@ class Geometry(FixedOptions):
             raise TypeError(f"variable name must be a non-empty str, got {plain(name)}")
         if name in self._owner:
             raise ValueError(f"a variable named {name!r} already exists")
+        return str(name)  # a numpy str shows as np.str_('...') in messages
 
     def add_reference_axis(self, lattice, axis):
         """Attach lattice ``lattice``'s sections to a :class:`ReferenceAxis`.
@@ -216,7 +221,7 @@ class Geometry(FixedOptions):
         int
             The variable's size, the number of components in ``mask``.
         """
-        self._new_variable(name)
+        name = self._new_variable(name)
         size = self.block(lattice).add_pilot_variable(name, mask)
         self._owner[name] = lattice
         self._values[name] = np.zeros(size)
@@ -243,7 +248,7 @@ class Geometry(FixedOptions):
         """
         from omffd.geometry.reference_axis import axis_index
 
-        self._new_variable(name)
+        name = self._new_variable(name)
         size = self.block(lattice).add_control_variable(name, axis_index(axis, "axis"),
                                                         indices)
         self._owner[name] = lattice
@@ -263,6 +268,7 @@ class Geometry(FixedOptions):
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"point set name must be a non-empty str, got {plain(name)}")
+        name = str(name)  # a numpy str shows as np.str_('...') in messages
         if not self._blocks:
             raise ValueError("add a lattice before the point sets")
         if name in self._constraints:
@@ -284,6 +290,7 @@ class Geometry(FixedOptions):
         """
         if not isinstance(name, str) or not name:
             raise TypeError(f"constraint name must be a non-empty str, got {plain(name)}")
+        name = str(name)  # a numpy str shows as np.str_('...') in messages
         if name in self._constraints or name in self._point_sets:
             raise ValueError(f"a constraint or point set named {name!r} already exists")
         if not isinstance(constraint, ConstraintFunction):
@@ -324,7 +331,8 @@ class Geometry(FixedOptions):
         values = {} if values is None else values
         unknown = [k for k in values if k not in self._owner]
         if unknown:
-            raise ValueError(f"unknown variables {unknown}; known: {list(self._owner)}")
+            raise ValueError(f"unknown variables {plain(unknown, _LIST)}; known: "
+                             f"{plain(list(self._owner), _LIST)}")
         for k, v in values.items():
             v = np.asarray(v, dtype=float).reshape(-1)
             if v.shape != self._values[k].shape or not np.all(np.isfinite(v)):
@@ -351,7 +359,8 @@ class Geometry(FixedOptions):
 
     def _points(self, name):
         if name not in self._point_sets:
-            raise ValueError(f"no point set named {name!r}; known: {list(self._point_sets)}")
+            raise ValueError(f"no point set named {plain(name)}; known: "
+                             f"{plain(list(self._point_sets), _LIST)}")
         return self._point_sets[name]
 
     # ------------------------------------------------------------------ results

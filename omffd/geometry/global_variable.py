@@ -62,6 +62,7 @@ class GlobalVariable(FixedOptions):
     def __init__(self, name, kind, n_control=1, value=None, degree=1):
         if not isinstance(name, str) or not name:
             raise TypeError(f"name must be a non-empty str, got {plain(name)}")
+        name = str(name)  # a numpy str shows as np.str_('...') in messages
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {plain(kind)}")
         integer(n_control, "n_control", lo=1)
