@@ -163,3 +163,14 @@ def test_plain_writes_numpy_values_as_python_does(value, text):
 def test_plain_cuts_long_values():
     assert plain(np.zeros((10 ** 6, 3))).endswith(" ...]")
     assert len(plain(list(range(10 ** 5)))) <= 80
+
+
+def test_geometry_names_given_as_numpy_strings_are_written_plainly():
+    geo = geometry.Geometry()
+    geo.add_lattice(np.str_("wing"), omffd.Lattice.box([0, 0, 0], [1, 1, 1], (3, 3, 3)))
+    with pytest.raises(ValueError) as info:
+        geo.block("tail")
+    assert str(info.value) == "no lattice named 'tail'; known: ['wing']"
+    with pytest.raises(ValueError) as info:
+        geo.update({np.str_("twist"): [1.0]})
+    assert str(info.value) == "unknown variables ['twist']; known: []"
