@@ -79,12 +79,15 @@ class PointSet(FixedOptions):
                              f"no lattice (outside='error'); first indices: {bad[:10].tolist()}")
         owner.setflags(write=False)
         self._owner = owner
-        index = {id(block): b for b, block in enumerate(blocks)}
         chain = []  # the lattices each lattice's points move with: itself and its ancestors
         for block in blocks:
             links, up = [], block
-            while up is not None:
-                links.append(index[id(up)])
+            while up is not None:  # a few lattices: find each ancestor by identity
+                found = [i for i, other in enumerate(blocks) if other is up]
+                if not found:
+                    raise ValueError(f"point set {name!r}: lattice {block.name!r} has a parent "
+                                     f"({up.name!r}) that is not among blocks")
+                links.append(found[0])
                 up = up.parent
             chain.append(links)
         self._parts, self._alone = [], []

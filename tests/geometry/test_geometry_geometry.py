@@ -308,3 +308,14 @@ def test_a_child_lattice_does_not_change_its_parents_motion():
     child = with_child.point_sets["pts"].owner == 2
     extra = with_child.coordinates("pts") - without.coordinates("pts")
     assert np.abs(extra[~child]).max() == 0.0 and np.abs(extra[child]).max() > 1e-3
+
+
+def test_a_point_set_needs_the_parents_of_its_lattices():
+    from omffd.geometry import PointSet
+
+    geo = Geometry()
+    geo.add_lattice("wing", omffd.Lattice.box([0, 0, 0], [2, 2, 2], (3, 3, 3)))
+    geo.add_lattice("flap", omffd.Lattice.box([0.5, 0.5, 0.5], [1, 1, 1], (3, 3, 3)),
+                    parent="wing")
+    with pytest.raises(ValueError, match=r"lattice 'flap' has a parent \('wing'\) that is not"):
+        PointSet([[0.7, 0.7, 0.7]], [geo.blocks["flap"]])
