@@ -9,7 +9,7 @@ units given to ``add_design_var``/``add_objective``/``add_constraint``).
 
 import numpy as np
 
-from omffd.opt.scaling import driver_affine_scaling
+from omffd.opt.scaling import driver_affine_scaling, driver_scale
 
 __all__ = ["DriverLayout"]
 
@@ -54,7 +54,7 @@ class DriverLayout:
             if meta["size"] != 1:
                 raise ValueError(f"{msg}: objective '{name}' must be a scalar, got size "
                                  f"{meta['size']}.")
-        dvb = driver._autoscaler.get_bounds_scaling("design_var")
+        dvb = driver.autoscaler.get_bounds_scaling("design_var")
         lo, hi, self.slices, start = [], [], {}, 0
         for name, meta in driver._designvars.items():
             size, b = int(meta["size"]), dvb[name]
@@ -68,7 +68,7 @@ class DriverLayout:
             self.slices[name] = slice(start, start + size)
             start += size
         self.lower, self.upper = np.concatenate(lo), np.concatenate(hi)
-        cb = driver._autoscaler.get_bounds_scaling("constraint")
+        cb = driver.autoscaler.get_bounds_scaling("constraint")
         clo, chi, self.con_names = [], [], list(driver._cons)
         for name, meta in driver._cons.items():
             size, b = int(meta["size"]), cb[name]
@@ -84,6 +84,7 @@ class DriverLayout:
         self.con_lower = np.concatenate(clo) if clo else np.zeros(0)
         self.con_upper = np.concatenate(chi) if chi else np.zeros(0)
         self._affine = {kind: driver_affine_scaling(driver, kind) for kind in _KINDS}
+        self._driver = driver
 
     @property
     def n_var(self):
@@ -136,7 +137,7 @@ class DriverLayout:
         Returns
         -------
         (..., n) ndarray
-            ``(v - b) / a`` entry by entry.
+            Scaled by the driver's autoscaler itself (:func:`~omffd.opt.scaling.driver_scale`),
+            bit for bit the values the driver sees for these model values.
         """
-        a, b = self._affine[kind]
-        return (np.asarray(v, dtype=float) - b) / a
+        return driver_scale(self._driver, kind, v)

@@ -6,11 +6,18 @@ OpenMDAO recorder file (restart), or mapped from a coarser parameterization (hie
 levels). It also reads the driver cases of SQLite recorder files.
 """
 
+import os
+
 import numpy as np
 
 from omffd.opt.dominance import compromise_index, pareto_indices
 
 __all__ = ["SampleSet"]
+
+#: Start of the recorded message of an evaluation interrupted by an exception other than
+#: ``AnalysisError`` (e.g. ``KeyboardInterrupt``): the case holds no result, and a restart
+#: evaluates the point again.
+INTERRUPTED = "interrupted, no result"
 
 
 class SampleSet:
@@ -206,18 +213,21 @@ class SampleSet:
         Returns
         -------
         list of tuple
-            ``(x, f, c, success)`` for every driver case, unscaled (driver units), flat
+            ``(x, f, c, success)`` for every driver case (except the interrupted ones, see
+            ``INTERRUPTED``), unscaled (driver units), flat
             (``f`` holds NaN for a missing objective, ``c`` is None if the case lacks a
             constraint).
         """
         import openmdao.api as om
 
-        if isinstance(paths, (str, bytes)) or hasattr(paths, "__fspath__"):
+        if isinstance(paths, (str, bytes, os.PathLike)):
             paths = [paths]
         out = []
         for path in paths:
             reader = om.CaseReader(str(path))
             for case in reader.get_cases("driver", recurse=False):
+                if str(case.msg or "").startswith(INTERRUPTED):
+                    continue
                 dvs = case.get_design_vars(scaled=False)
                 missing = [n for n in desvar_names if n not in dvs]
                 if missing:

@@ -1,14 +1,67 @@
-"""Affine map between an OpenMDAO driver's scaled space and the model's values.
+"""Maps between an OpenMDAO driver's scaled space and the model's values.
 
 OpenMDAO (3.45) scales design variables, objectives and constraints through the driver's
-autoscaler; :func:`driver_affine_scaling` reads the resulting per-entry affine map by applying
-the autoscaler to two probe vectors, so that values read back from a recorder file (unscaled)
-or mapped from another level can be brought into the driver's space.
+autoscaler (the public ``Driver.autoscaler``) acting on the driver's flat vectors.
+:func:`driver_affine_scaling` reads the resulting per-entry affine map by applying the
+autoscaler to two probe vectors; :func:`driver_scale` applies the autoscaler itself to values
+read back from a recorder file or mapped from another level, so that they are bit for bit what
+the driver saw when it evaluated them (an affine map rebuilt from probes differs in the last
+bits, enough to make a restarted run leave the path of the run it continues).
 """
 
 import numpy as np
 
-__all__ = ["driver_affine_scaling"]
+__all__ = ["driver_affine_scaling", "driver_scale"]
+
+
+def _scaling_method(driver, kind):
+    scaler = driver.autoscaler
+    return {"design_var": scaler.apply_design_var_scaling,
+            "objective": scaler.apply_objective_scaling,
+            "constraint": scaler.apply_constraint_scaling}[kind]
+
+
+def driver_scale(driver, kind, v):
+    """Return model values `v` in the driver's scaled space, by the driver's own arithmetic.
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        A driver after ``final_setup``.
+    kind : {"design_var", "objective", "constraint"}
+        Which flat vector of the driver.
+    v : (..., n) array_like
+        Unscaled values (driver units), the flat vector in the last axis.
+
+    Returns
+    -------
+    (..., n) ndarray
+        The scaled values, equal to those ``get_design_var_values``,
+        ``get_objective_values`` or ``get_constraint_values`` return for the same model values.
+
+    Notes
+    -----
+    One pass of the autoscaler per row of `v` (rows are samples, not mesh nodes); the driver's
+    vector is overwritten and refreshed from the model by the next ``get_*_values`` call.
+    """
+    if kind not in ("design_var", "objective", "constraint"):
+        raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
+                         f"{kind!r}.")
+    vec = _driver_vector(driver, kind)
+    n = vec.asarray().size
+    v = np.asarray(v, dtype=float)
+    if v.shape[-1:] != (n,):
+        raise ValueError(f"`v` must have {n} values in its last axis, got shape {v.shape}.")
+    if n == 0:
+        return v.copy()
+    apply = _scaling_method(driver, kind)
+    flat = v.reshape(-1, n)
+    out = np.empty_like(flat)
+    for i, row in enumerate(flat):
+        vec.set_data(row, driver_scaling=False)
+        apply(vec)
+        out[i] = vec.asarray()
+    return out.reshape(v.shape)
 
 
 def driver_affine_scaling(driver, kind):
@@ -34,11 +87,11 @@ def driver_affine_scaling(driver, kind):
     if kind not in ("design_var", "objective", "constraint"):
         raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
                          f"{kind!r}.")
-    vec = driver._vectors[kind]
+    vec = _driver_vector(driver, kind)
     n = vec.asarray().size
     if n == 0:
         return np.ones(0), np.zeros(0)
-    scaler = driver._autoscaler
+    scaler = driver.autoscaler
     vals = []
     if kind == "design_var":
         for v in (0.0, 1.0):
@@ -46,11 +99,16 @@ def driver_affine_scaling(driver, kind):
             scaler.apply_design_var_unscaling(vec)
             vals.append(vec.asarray().copy())
         return vals[1] - vals[0], vals[0]
-    apply = (scaler.apply_objective_scaling if kind == "objective"
-             else scaler.apply_constraint_scaling)
+    apply = _scaling_method(driver, kind)
     for v in (0.0, 1.0):  # scaled = s * model + t
         vec.set_data(np.full(n, v), driver_scaling=False)
         apply(vec)
         vals.append(vec.asarray().copy())
     s, t = vals[1] - vals[0], vals[0]
     return 1.0 / s, -t / s
+
+
+def _driver_vector(driver, kind):
+    # OpenMDAO has no public handle on the driver's flat vectors: ``Driver._vectors`` is the
+    # base class's own member, used the same way by OpenMDAO's ScipyOptimizeDriver
+    return driver._vectors[kind]

@@ -37,7 +37,8 @@ from omffd.opt.model_state import ModelState
 from omffd.opt.parallel_evaluation import ParallelEvaluation
 from omffd.opt.progress_bar import ProgressBar
 from omffd.opt.result import SurrogateResult
-from omffd.opt.sample_set import SampleSet
+from omffd.opt.restart_pool import RestartPool
+from omffd.opt.sample_set import INTERRUPTED, SampleSet
 from omffd.opt.sobol import sobol_indices
 
 __all__ = ["SurrogateDriver"]
@@ -101,6 +102,9 @@ class SurrogateDriver(ParallelEvaluation, Driver):
                 ok, msg = True, ""
             except AnalysisError:
                 ok, msg = False, traceback.format_exc()
+            except BaseException as exc:  # KeyboardInterrupt, ...: recorded as no result
+                self._case_meta = {"success": 0, "msg": f"{INTERRUPTED} ({type(exc).__name__})"}
+                raise
             f, c = np.full(lay.n_obj, np.nan), np.full(lay.n_con, np.nan)
             if ok:
                 objs = self.get_objective_values()
@@ -196,15 +200,17 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         self._states = {}  # sample index -> ModelState, for final_state="restore"
         if opts["prior_samples"] is not None:
             add_prior_samples(self._samples, lay, opts["prior_samples"], self.msginfo)
+        restarted = SampleSet(lay.n_var, lay.n_con, lay.n_obj)
         if opts["restart_from"] is not None:
             own = [getattr(r, "_filepath", "") or "" for r in self._rec_mgr]
-            add_restart_samples(self._samples, lay, opts["restart_from"], own, self.msginfo)
-        n_run = len(self._samples)
-        self._bar = ProgressBar(opts["max_evaluations"], initial=self._budget_used(),
+            add_restart_samples(restarted, lay, opts["restart_from"], own, self.msginfo)
+        self._pool = RestartPool(restarted)
+        self._bar = ProgressBar(opts["max_evaluations"], initial=len(restarted),
                                 label=self._label(), mode=opts["progress"])
         with self._bar:
             history, front, converged, sur = self._iterate()
-        res = self._make_result(history, front, converged, len(self._samples) - n_run, sur)
+        n_evaluated = int(np.sum(self._samples.source == "evaluated"))
+        res = self._make_result(history, front, converged, n_evaluated, sur)
         self.optimization_result = res
         self._message = res.message
         if res.failed:
@@ -240,13 +246,19 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         """Run the initial design and the infill cycles; return what the result needs."""
         opts, lay = self.options, self._lay
         tol = 1e-9 * (lay.upper - lay.lower)
+        self._tol = tol
         doe = initial_design(lay, opts, self.msginfo)
-        # a restart skips the design points it already has; without a seed the design is not
-        # reproducible, so it only tops the restarted samples up to the design size
-        n_doe = max(0, doe.shape[0] - int(np.sum(self._samples.source == "restart")))
-        todo = doe[~self._samples.contains(doe, tol)]
-        self._evaluate_batch(
-            todo[: max(0, min(n_doe, opts["max_evaluations"] - self._budget_used()))], 0)
+        left = max(0, opts["max_evaluations"] - self._budget_used())
+        match, pool = self._pool.match(doe, tol), self._pool
+        if np.any(match < 0) and len(pool) > np.sum(match >= 0):
+            # the earlier run drew another design (no seed): keep all its samples and only
+            # top them up to the design size
+            n_doe = max(0, doe.shape[0] - pool.n_total)
+            self._flush_pool()
+            todo = doe[~self._samples.contains(doe, tol)]
+            self._evaluate_batch(todo[: min(n_doe, left)], 0)
+        else:
+            self._run_batch(doe[:left], 0)
         history, front, converged, n_conv, cycle, sur = [], None, False, 0, 0, None
         seed = 0 if opts["seed"] is None else opts["seed"]
         infill = InfillCycle(lay, opts)
@@ -260,7 +272,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if s.success.sum() < 3:
                 pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
                     lay.upper - lay.lower)
-                self._evaluate_batch(pts[: opts["max_evaluations"] - self._budget_used()], cycle)
+                self._run_batch(pts[: opts["max_evaluations"] - self._budget_used()], cycle)
                 continue
             if lay.n_obj > 1 and self._ref is None:
                 self._ref = self._initial_ref()
@@ -269,7 +281,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if batch.shape[0] == 0:
                 _logger.info("%s: no new infill point found; stopping", self.msginfo)
                 break
-            self._evaluate_batch(batch, cycle)
+            self._run_batch(batch, cycle)
             history.append(self._log_cycle(cycle, front, time.perf_counter() - t0))
             # converged: the largest EI (EHVI) is small against the range (volume) sampled
             ok_f = s.f[s.success]
@@ -278,7 +290,46 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if n_conv >= opts["n_converged"]:
                 converged = True
                 break
+        self._flush_pool()  # restarted samples the replay did not reach stay in the result
         return history, front, converged, sur
+
+    def _run_batch(self, points, cycle):
+        """Add the scaled `points` as samples: from the restart pool if there, else evaluated.
+
+        A restarted run replays the earlier one: the points it proposes again are taken from
+        the pool (with the proposed coordinates, so the replay stays exact), in batch order.
+        When a batch has new points while the pool still holds samples it does not ask for,
+        the replay has left the earlier run's path (other options): the pool is flushed.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, self._lay.n_var)
+        match, n = self._pool.match(points, self._tol), points.shape[0]
+        if np.any(match < 0) and len(self._pool) > np.sum(match >= 0):
+            for j in np.flatnonzero(match >= 0):
+                self._place(points[j], match[j], cycle)
+            self._flush_pool()
+            self._evaluate_batch(points[match < 0], cycle)
+            return
+        j = 0
+        while j < n:  # runs of consecutive pooled or new points
+            k = j + 1
+            while k < n and (match[k] >= 0) == (match[j] >= 0):
+                k += 1
+            if match[j] >= 0:
+                for i in range(j, k):
+                    self._place(points[i], match[i], cycle)
+            else:
+                self._evaluate_batch(points[j:k], cycle)
+            j = k
+
+    def _place(self, x, i, cycle):
+        """Add restarted sample `i` of the pool at the proposed point `x`."""
+        f, c, ok = self._pool.take(i)
+        self._samples.add(x, f, c, ok, "restart", cycle)
+
+    def _flush_pool(self):
+        """Add every restarted sample the replay has not asked for (recorder order)."""
+        for x, f, c, ok in self._pool.take_rest():
+            self._samples.add(x, f, c, ok, "restart", -1)
 
     def _log_cycle(self, cycle, front, elapsed):
         opts, n = self.options, self._budget_used()
