@@ -9,7 +9,7 @@ units given to ``add_design_var``/``add_objective``/``add_constraint``).
 
 import numpy as np
 
-from omffd.opt.scaling import driver_affine_scaling, driver_scale
+from omffd.opt.scaling import driver_affine_scaling, driver_scale, driver_unscale_design
 
 __all__ = ["DriverLayout"]
 
@@ -119,8 +119,11 @@ class DriverLayout:
         Returns
         -------
         (..., n) ndarray
-            ``a * v + b`` entry by entry.
+            ``a * v + b`` entry by entry (the affine map of the driver's scaling); design
+            points by the driver's own unscaling, bit for bit the values the model gets.
         """
+        if kind == "design_var":
+            return driver_unscale_design(self._driver, v)
         a, b = self._affine[kind]
         return a * np.asarray(v, dtype=float) + b
 

@@ -11,7 +11,7 @@ bits, enough to make a restarted run leave the path of the run it continues).
 
 import numpy as np
 
-__all__ = ["driver_affine_scaling", "driver_scale"]
+__all__ = ["driver_affine_scaling", "driver_scale", "driver_unscale_design"]
 
 
 def _scaling_method(driver, kind):
@@ -106,6 +106,35 @@ def driver_affine_scaling(driver, kind):
         vals.append(vec.asarray().copy())
     s, t = vals[1] - vals[0], vals[0]
     return 1.0 / s, -t / s
+
+
+def driver_unscale_design(driver, x):
+    """Return scaled design points `x` in model values, by the driver's own arithmetic.
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        A driver after ``final_setup``.
+    x : (..., n_var) array_like
+        Scaled design points (the flat design vector in the last axis).
+
+    Returns
+    -------
+    (..., n_var) ndarray
+        Bit for bit the values the driver sets into the model for `x`.
+    """
+    vec = _driver_vector(driver, "design_var")
+    n = vec.asarray().size
+    x = np.asarray(x, dtype=float)
+    if x.shape[-1:] != (n,):
+        raise ValueError(f"`x` must have {n} values in its last axis, got shape {x.shape}.")
+    flat = x.reshape(-1, n)
+    out = np.empty_like(flat)
+    for i, row in enumerate(flat):
+        vec.set_data(row, driver_scaling=True)
+        driver.autoscaler.apply_design_var_unscaling(vec)
+        out[i] = vec.asarray()
+    return out.reshape(x.shape)
 
 
 def _driver_vector(driver, kind):
