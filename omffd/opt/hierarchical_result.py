@@ -4,8 +4,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from omffd.opt.hypervolume_indicator import hypervolume
-
 __all__ = ["HierarchicalResult"]
 
 
@@ -13,15 +11,25 @@ __all__ = ["HierarchicalResult"]
 class HierarchicalResult:
     """The results of the successive levels of a hierarchical optimization.
 
+    The samples of level ``i`` start with every sample of level ``i - 1`` (source
+    ``"prior"``), mapped into its design space, with every objective; so the last level holds
+    every sample of every level, in the order they were obtained, in the finest design space.
+    The Pareto set and the best design of the whole run are therefore those of the last level
+    (:attr:`front`), and they are given in its (scaled) space and units -- the designs of
+    coarser levels as the finest parameterization represents them (the same geometry).
+
     Attributes
     ----------
     levels : list of SurrogateResult
-        One result per level, coarse to fine. The samples of level ``i`` start with every
-        sample of level ``i - 1`` (source ``"prior"``), mapped into its design space, with
-        every objective.
+        One result per level, coarse to fine.
     """
 
     levels: list
+
+    @property
+    def front(self):
+        """The last level's result (SurrogateResult): it holds every sample of every level."""
+        return self.levels[-1]
 
     @property
     def n_obj(self):
@@ -29,21 +37,104 @@ class HierarchicalResult:
         return self.levels[0].n_obj
 
     @property
-    def best_level(self):
-        """Index of the level holding the best feasible sample (int).
+    def sample_level(self):
+        """(n,) ndarray of int: level in which each sample of :attr:`front` was obtained.
 
-        For several objectives, the last level: it holds every sample of every level.
+        Samples given to the first level as ``prior_samples`` count as level 0.
         """
-        if self.n_obj > 1:
-            return len(self.levels) - 1
-        return int(np.argmin([r.best_f for r in self.levels]))
+        level = np.zeros(len(self.levels[0].source), dtype=int)  # its own priors too
+        for i, res in enumerate(self.levels[1:], start=1):
+            if int(np.sum(res.source == "prior")) != level.size:
+                raise ValueError(f"Level {i} does not start with the {level.size} samples of "
+                                 "the levels before it.")
+            level = np.r_[level, np.full(int(np.sum(res.source != "prior")), i)]
+        return level
+
+    @property
+    def best_index(self):
+        """Index (int) into :attr:`front` of the best feasible design, None if there is none.
+
+        One objective: the lowest objective over every level; several: the compromise of
+        the front over every level (see ``SurrogateResult.best_index``).
+        """
+        return self.front.best_index
+
+    @property
+    def best_level(self):
+        """Index of the level in which the best design was evaluated (int, None if none).
+
+        For several objectives, the best design is the compromise of the Pareto set over every
+        level (:attr:`best_index`).
+        """
+        if self.n_obj == 1:
+            return int(np.argmin([r.best_f for r in self.levels]))
+        i = self.best_index
+        return None if i is None else int(self.sample_level[i])
 
     @property
     def best_f(self):
-        """Best feasible objective over all levels (float, scaled; one objective)."""
-        if self.n_obj > 1:
-            raise ValueError("`best_f` is for one objective; use `levels[-1].pareto_f`.")
-        return float(min(r.best_f for r in self.levels))
+        """Objective(s) of the best design over all levels, scaled as in :attr:`front`.
+
+        A float for one objective (``inf`` if nothing is feasible), an (n_obj,) array -- the
+        compromise of the front -- for several, as ``SurrogateResult.best_f``.
+        """
+        if self.n_obj == 1:
+            return float(min(r.best_f for r in self.levels))
+        return self.front.best_f
+
+    @property
+    def pareto_index(self):
+        """(p,) ndarray of int: the feasible non-dominated samples over every level.
+
+        Indices into :attr:`front` (by first objective).
+        """
+        return self.front.pareto_index
+
+    @property
+    def pareto_x(self):
+        """(p, n_var) ndarray: Pareto designs in the finest level's scaled design space."""
+        return self.front.pareto_x
+
+    @property
+    def pareto_f(self):
+        """(p, n_obj) ndarray: Pareto objectives over every level, scaled as in :attr:`front`."""
+        return self.front.pareto_f
+
+    @property
+    def pareto_level(self):
+        """(p,) ndarray of int: level in which each Pareto design was evaluated."""
+        return self.sample_level[self.pareto_index]
+
+    def pareto_design(self, i):
+        """Return the `i`-th Pareto design over every level, unscaled, in the finest space.
+
+        Parameters
+        ----------
+        i : int
+            Position in :attr:`pareto_index` (negative values count from the end).
+
+        Returns
+        -------
+        dict
+            Design variable name (of the last level) to value (unscaled).
+        """
+        return self.front.pareto_design(i)
+
+    def hypervolume(self, ref=None):
+        """Return the hypervolume of the feasible samples of every level.
+
+        Parameters
+        ----------
+        ref : (n_obj,) array_like, optional
+            Reference point, scaled as the last level's objectives; default the last level's
+            ``ref_point`` -- the first level's reference point, unless the last level was given
+            its own.
+
+        Returns
+        -------
+        float
+        """
+        return self.front.hypervolume(ref)
 
     @property
     def n_evaluations(self):
@@ -51,26 +142,15 @@ class HierarchicalResult:
         return int(sum(r.n_evaluations for r in self.levels))
 
     def history(self):
-        """Return the optimization history over the levels, one entry per evaluation.
+        """Return the optimization history over the levels, one entry per sample.
 
         Returns
         -------
         level : (n,) ndarray of int
-            Level of each evaluation.
+            Level in which each sample was obtained (evaluated or restarted).
         best : (n,) ndarray
-            Best feasible objective after each evaluation; for several objectives the
-            hypervolume (scaled) of the feasible evaluations so far, against the reference
-            point of the first level.
+            Best feasible objective after each sample; for several objectives the
+            hypervolume of the feasible samples so far against the last level's
+            ``ref_point``. Both in the last level's scaling, so that the levels compare.
         """
-        level, vals, feas = [], [], []
-        for i, res in enumerate(self.levels):
-            new = res.source != "prior"
-            level.append(np.full(int(new.sum()), i))
-            vals.append(res.f[new])
-            feas.append(res.feasible[new])
-        level, vals, feas = np.concatenate(level), np.concatenate(vals), np.concatenate(feas)
-        if self.n_obj == 1:
-            return level, np.minimum.accumulate(np.where(feas, vals, np.inf))
-        ref = self.levels[0].ref_point
-        hv = [hypervolume(vals[: i + 1][feas[: i + 1]], ref) for i in range(vals.shape[0])]
-        return level, np.array(hv)
+        return self.sample_level, self.front.best_history()

@@ -36,8 +36,8 @@ from omffd.opt.initial_samples import add_prior_samples, add_restart_samples, in
 from omffd.opt.model_state import ModelState
 from omffd.opt.parallel_evaluation import ParallelEvaluation
 from omffd.opt.progress_bar import ProgressBar
-from omffd.opt.result import SurrogateResult
 from omffd.opt.restart_pool import RestartPool
+from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import INTERRUPTED, SampleSet
 from omffd.opt.sobol import sobol_indices
 

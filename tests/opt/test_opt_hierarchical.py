@@ -3,11 +3,13 @@ import openmdao.api as om
 import pytest
 
 from omffd.opt.analytic_comp import AnalyticComp
+from omffd.opt.dominance import pareto_indices
 from omffd.opt.hierarchical import (
     HierarchicalOptimization,
     pilot_point_mapping,
     select_by_significance,
 )
+from omffd.opt.hypervolume_indicator import hypervolume
 from omffd.opt.sobol import SobolIndices
 from omffd.opt.surrogate_driver import SurrogateDriver
 
@@ -221,3 +223,85 @@ def test_a_level_is_set_up_once_whether_or_not_its_builder_did(monkeypatch):
         assert res.levels[0].n_evaluations == 6 and len(calls) == 1
     with pytest.raises(TypeError, match="must be driven by a SurrogateDriver, got Driver"):
         HierarchicalOptimization([lambda: om.Problem(reports=False)]).run()
+
+
+def _two_misfits(knots):
+    """Two objectives of a piecewise-linear curve: misfits to sin(2 pi t) and to 0.5 cos."""
+    one = _misfit(knots)
+
+    def f(y):
+        curves = np.array([np.interp(T, knots, yi) for yi in np.atleast_2d(y)])
+        return one(y), np.mean((curves - 0.5 * np.cos(2 * np.pi * T)) ** 2, axis=1)
+
+    return f
+
+
+def _pareto_level_builder(knots, f1_ref, **options):
+    def build():
+        prob = om.Problem(reports=False)
+        f = _two_misfits(knots)
+        prob.model.add_subsystem("a", _TwoMisfitComp(func=f, n_var=len(knots)),
+                                 promotes=["*"])
+        prob.model.add_design_var("x", lower=-1.5, upper=1.5)
+        prob.model.add_objective("f1", ref=f1_ref)
+        prob.model.add_objective("f2")
+        prob.driver = SurrogateDriver(**{**FAST, "sobol_samples": 0, "progress": False,
+                                         **options})
+        return prob
+
+    return build
+
+
+class _TwoMisfitComp(om.ExplicitComponent):
+    def initialize(self):
+        self.options.declare("func")
+        self.options.declare("n_var")
+
+    def setup(self):
+        self.add_input("x", np.zeros(self.options["n_var"]))
+        self.add_output("f1", 0.0)
+        self.add_output("f2", 0.0)
+
+    def compute(self, inputs, outputs):
+        f1, f2 = self.options["func"](inputs["x"])
+        outputs["f1"], outputs["f2"] = f1[0], f2[0]
+
+
+def test_two_level_two_objective_run_maps_every_sample_and_gives_the_front_of_all_levels():
+    coarse, fine = np.array([0.0, 0.5, 1.0]), np.linspace(0.0, 1.0, 5)
+    mapping = _knot_mapping(coarse, fine)
+    # the fine level scales f1 differently: the result must still compare the levels
+    res = HierarchicalOptimization([
+        _pareto_level_builder(coarse, 1.0, n_initial=10, max_evaluations=18),
+        (_pareto_level_builder(fine, 0.5, max_evaluations=8), mapping),
+    ]).run()
+    c, f = res.levels
+    n_c = len(c.source)
+    # every sample of every objective enters the fine level, mapped (the same curve), not re-run
+    assert np.sum(f.source == "prior") == n_c == 18 and f.n_evaluations == 8
+    np.testing.assert_allclose(f.x_model[:n_c], mapping(c.x_model), rtol=1e-15)
+    np.testing.assert_allclose(f.f_model[:n_c], c.f_model, rtol=1e-14)
+    np.testing.assert_allclose(np.c_[_two_misfits(fine)(f.x_model[:n_c])], c.f_model,
+                               atol=1e-14)
+    np.testing.assert_allclose(f.f[:n_c], c.f_model * [2.0, 1.0], rtol=1e-14)
+    np.testing.assert_allclose(f.ref_point_model, c.ref_point_model, rtol=1e-14)
+    # the front of the whole run: the non-dominated of all 26 evaluations, by model values
+    every = np.r_[c.f_model, f.f_model[n_c:]]
+    expect = pareto_indices(every, np.ones(len(every), bool))
+    np.testing.assert_array_equal(res.pareto_index, expect)
+    np.testing.assert_allclose(res.pareto_f, every[expect] * [2.0, 1.0], rtol=1e-14)
+    np.testing.assert_array_equal(res.pareto_x, f.x[expect])
+    assert res.pareto_design(0)["x"].shape == (5,)
+    np.testing.assert_array_equal(res.pareto_level, (expect >= n_c).astype(int))
+    assert res.sample_level.tolist() == [0] * 18 + [1] * 8
+    # one hypervolume over the levels, in the fine level's scaling, growing
+    level, hv = res.history()
+    assert level.tolist() == res.sample_level.tolist() and np.all(np.diff(hv) >= 0)
+    ref = c.ref_point_model * [2.0, 1.0]
+    assert res.hypervolume() == pytest.approx(hypervolume(every[expect] * [2.0, 1.0], ref),
+                                              rel=1e-12)
+    assert hv[-1] == res.hypervolume()
+    assert hv[n_c - 1] == pytest.approx(c.hypervolume() * 2.0, rel=1e-12)
+    # best: the compromise of the whole front, and the level that evaluated it
+    np.testing.assert_array_equal(res.best_f, f.best_f)
+    assert res.best_level == res.sample_level[res.best_index]

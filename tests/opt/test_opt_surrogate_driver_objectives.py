@@ -182,9 +182,11 @@ def test_hierarchical_levels_map_every_objective_and_share_the_reference_point()
     assert level.tolist() == [0] * 14 + [1] * 6
     assert np.all(np.diff(hv) >= 0)
     assert hv[-1] == pytest.approx(fine.hypervolume(coarse.ref_point), rel=1e-14)
-    assert res.best_level == 1
-    with pytest.raises(ValueError, match="`best_f` is for one objective"):
-        res.best_f
+    # the front, compromise and hypervolume of the whole run are the fine level's
+    np.testing.assert_array_equal(res.pareto_f, fine.pareto_f)
+    np.testing.assert_array_equal(res.best_f, fine.best_f)
+    assert res.best_level == res.sample_level[fine.best_index]
+    assert res.hypervolume() == hv[-1]
 
 
 def test_probability_of_feasibility_mode_and_the_progress_bar_show_the_hypervolume(capsys):
