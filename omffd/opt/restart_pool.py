@@ -74,6 +74,40 @@ class RestartPool:
                 free[hit[0]] = False
         return out
 
+    def plan(self, points, tol):
+        """Split a batch into runs taken from the pool and runs to evaluate, in batch order.
+
+        Parameters
+        ----------
+        points : (m, n_var) array_like
+            The proposed batch (scaled).
+        tol : (n_var,) array_like or float
+            Tolerance of each coordinate.
+
+        Returns
+        -------
+        list of tuple
+            ``("take", j, i)``: batch point ``j`` is pool sample ``i``; ``("evaluate", js)``:
+            evaluate the batch points ``js`` (a list); ``("flush",)``: add every sample left
+            in the pool. When the batch has new points while the pool holds samples it does
+            not ask for, the replay has left the earlier run's path (other options, another
+            seed): the matched points are taken, the pool flushed, then the rest evaluated.
+        """
+        match = self.match(points, tol)
+        new = np.flatnonzero(match < 0).tolist()
+        if new and len(self) > match.size - len(new):
+            return ([("take", j, int(match[j])) for j in np.flatnonzero(match >= 0)]
+                    + [("flush",), ("evaluate", new)])
+        steps = []
+        for j, i in enumerate(match.tolist()):
+            if i >= 0:
+                steps.append(("take", j, i))
+            elif steps and steps[-1][0] == "evaluate":
+                steps[-1][1].append(j)
+            else:
+                steps.append(("evaluate", [j]))
+        return steps
+
     def take(self, i):
         """Remove sample `i` from the pool and return it.
 

@@ -296,35 +296,18 @@ class SurrogateDriver(ParallelEvaluation, Driver):
     def _run_batch(self, points, cycle):
         """Add the scaled `points` as samples: from the restart pool if there, else evaluated.
 
-        A restarted run replays the earlier one: the points it proposes again are taken from
-        the pool (with the proposed coordinates, so the replay stays exact), in batch order.
-        When a batch has new points while the pool still holds samples it does not ask for,
-        the replay has left the earlier run's path (other options): the pool is flushed.
+        A restarted run replays the earlier one (see :class:`RestartPool`): a point proposed
+        again is taken from the pool with the proposed coordinates, so the replay stays exact.
         """
         points = np.asarray(points, dtype=float).reshape(-1, self._lay.n_var)
-        match, n = self._pool.match(points, self._tol), points.shape[0]
-        if np.any(match < 0) and len(self._pool) > np.sum(match >= 0):
-            for j in np.flatnonzero(match >= 0):
-                self._place(points[j], match[j], cycle)
-            self._flush_pool()
-            self._evaluate_batch(points[match < 0], cycle)
-            return
-        j = 0
-        while j < n:  # runs of consecutive pooled or new points
-            k = j + 1
-            while k < n and (match[k] >= 0) == (match[j] >= 0):
-                k += 1
-            if match[j] >= 0:
-                for i in range(j, k):
-                    self._place(points[i], match[i], cycle)
+        for step in self._pool.plan(points, self._tol):
+            if step[0] == "take":
+                f, c, ok = self._pool.take(step[2])
+                self._samples.add(points[step[1]], f, c, ok, "restart", cycle)
+            elif step[0] == "flush":
+                self._flush_pool()
             else:
-                self._evaluate_batch(points[j:k], cycle)
-            j = k
-
-    def _place(self, x, i, cycle):
-        """Add restarted sample `i` of the pool at the proposed point `x`."""
-        f, c, ok = self._pool.take(i)
-        self._samples.add(x, f, c, ok, "restart", cycle)
+                self._evaluate_batch(points[step[1]], cycle)
 
     def _flush_pool(self):
         """Add every restarted sample the replay has not asked for (recorder order)."""

@@ -149,3 +149,16 @@ def test_restart_pool_matches_each_sample_once_and_refuses_taking_it_twice():
         pool.take(1)
     assert [x.tolist() for x, *_ in pool.take_rest()] == [[0.0, 0.0], [1.0, 1.0]]
     assert len(pool) == 0 and pool.n_total == 3
+
+
+def test_restart_pool_plans_a_replayed_batch_in_order_and_flushes_on_divergence():
+    s = SampleSet(1, 0)
+    for x in (0.1, 0.2, 0.9):
+        s.add([x], x, [], True, "restart", -1)
+    pool = RestartPool(s)
+    # the replay asks for 0.1 and 0.2 again, then new points: the pool ends with 0.9 left
+    assert pool.plan([[0.1], [0.2], [0.9], [0.5]], 1e-9) == [
+        ("take", 0, 0), ("take", 1, 1), ("take", 2, 2), ("evaluate", [3])]
+    assert pool.plan([[0.5], [0.6], [0.2]], 1e-9) == [
+        ("take", 2, 1), ("flush",), ("evaluate", [0, 1])]
+    assert RestartPool(SampleSet(1, 0)).plan([[0.5], [0.6]], 1e-9) == [("evaluate", [0, 1])]
