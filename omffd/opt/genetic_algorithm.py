@@ -12,6 +12,7 @@ All objectives are minimized and a constraint ``g`` is satisfied when ``g <= 0``
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.dominance import constraint_violation, crowding_distance, fast_non_dominated_sort
 from omffd.opt.nsga2_result import NSGA2Result
 from omffd.opt.variation import polynomial_mutation, sbx_crossover
@@ -114,9 +115,9 @@ def nsga2(func, lower, upper, pop_size=100, n_generations=200, seed=None,
     if np.any(upper < lower):
         raise ValueError("`upper` must be greater than or equal to `lower`.")
     if not isinstance(pop_size, (int, np.integer)) or pop_size < 2:
-        raise ValueError(f"`pop_size` must be an integer >= 2, got {pop_size!r}.")
+        raise ValueError(f"`pop_size` must be an integer >= 2, got {plain(pop_size)}.")
     if not isinstance(n_generations, (int, np.integer)) or n_generations < 0:
-        raise ValueError(f"`n_generations` must be an integer >= 0, got {n_generations!r}.")
+        raise ValueError(f"`n_generations` must be an integer >= 0, got {plain(n_generations)}.")
     rng = np.random.default_rng(seed)
     d = lower.size
     n = int(pop_size) + int(pop_size) % 2

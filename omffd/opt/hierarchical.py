@@ -15,6 +15,7 @@ import logging
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.hierarchical_result import HierarchicalResult
 
 __all__ = ["HierarchicalOptimization", "pilot_point_mapping", "select_by_significance"]
@@ -120,13 +121,13 @@ def select_by_significance(sobol, candidates, n_select):
     """
     if not isinstance(n_select, (int, np.integer)) or not 0 < n_select <= len(candidates):
         raise ValueError(f"`n_select` must be an integer in [1, {len(candidates)}], "
-                         f"got {n_select!r}.")
+                         f"got {plain(n_select)}.")
     total = np.asarray(sobol.total)
     scores = {}
     for name, idx in candidates.items():
         idx = np.atleast_1d(np.asarray(idx, dtype=int))
         if idx.size == 0 or idx.min() < 0 or idx.max() >= total.size:
-            raise ValueError(f"`candidates[{name!r}]` must index the {total.size} variables.")
+            raise ValueError(f"`candidates[{plain(name)}]` must index the {total.size} variables.")
         scores[name] = float(total[idx].sum())
     order = sorted(scores, key=lambda k: -scores[k])
     return order[:n_select]

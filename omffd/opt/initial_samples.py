@@ -11,6 +11,7 @@ import os
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.sample_set import SampleSet
 
 __all__ = ["add_prior_samples", "add_restart_samples", "initial_design"]
@@ -75,7 +76,7 @@ def add_restart_samples(samples, layout, paths, own_paths, msginfo):
     own = {os.path.abspath(p) for p in own_paths if p}
     for path in paths:
         if os.path.abspath(os.fspath(path)) in own:
-            raise ValueError(f"{msginfo}: `restart_from` file {os.fspath(path)!r} is also a "
+            raise ValueError(f"{msginfo}: `restart_from` file {plain(os.fspath(path))} is also a "
                              "recorder of this run, which has overwritten it; record the "
                              "restarted run into a new file.")
     cases = SampleSet.read_recorder(paths, list(layout.slices), layout.obj_names,

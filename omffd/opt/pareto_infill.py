@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.candidates import infill_constraints, pick_candidates
 from omffd.opt.dominance import constraint_violation, non_dominated
 from omffd.opt.genetic_algorithm import nsga2
@@ -116,9 +117,10 @@ def pareto_infill_search(predict, lower, upper, front_f, ref, x_samples, batch_s
     ref = np.asarray(ref, dtype=float)
     front_f = np.asarray(front_f, dtype=float).reshape(-1, ref.size)
     if constraint_mode not in ("mean", "pof"):
-        raise ValueError(f"`constraint_mode` must be 'mean' or 'pof', got {constraint_mode!r}.")
+        raise ValueError(f"`constraint_mode` must be 'mean' or 'pof', got "
+                         f"{plain(constraint_mode)}.")
     if not isinstance(batch_size, (int, np.integer)) or batch_size < 1:
-        raise ValueError(f"`batch_size` must be an integer >= 1, got {batch_size!r}.")
+        raise ValueError(f"`batch_size` must be an integer >= 1, got {plain(batch_size)}.")
     x_samples = np.asarray(x_samples, dtype=float).reshape(-1, lower.size)
     x_failed = (np.zeros((0, lower.size)) if x_failed is None
                 else np.asarray(x_failed, dtype=float).reshape(-1, lower.size))

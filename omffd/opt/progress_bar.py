@@ -11,6 +11,8 @@ import sys
 from tqdm.auto import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
+from omffd._messages import plain
+
 __all__ = ["ProgressBar"]
 
 
@@ -39,7 +41,7 @@ class ProgressBar:
 
     def __init__(self, total, initial=0, label="", mode=True):
         if mode not in (True, False, "always"):
-            raise ValueError(f"`mode` must be True, False or 'always', got {mode!r}.")
+            raise ValueError(f"`mode` must be True, False or 'always', got {plain(mode)}.")
         self.n = int(initial)
         stream = sys.stderr
         enabled = mode == "always" or (mode is True and _is_terminal(stream))

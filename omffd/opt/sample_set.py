@@ -10,6 +10,7 @@ import os
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.dominance import compromise_index, pareto_indices
 
 __all__ = ["SampleSet"]
@@ -53,11 +54,11 @@ class SampleSet:
 
     def __init__(self, n_var, n_con, n_obj=1):
         if not isinstance(n_var, (int, np.integer)) or n_var < 1:
-            raise ValueError(f"`n_var` must be an integer >= 1, got {n_var!r}.")
+            raise ValueError(f"`n_var` must be an integer >= 1, got {plain(n_var)}.")
         if not isinstance(n_con, (int, np.integer)) or n_con < 0:
-            raise ValueError(f"`n_con` must be an integer >= 0, got {n_con!r}.")
+            raise ValueError(f"`n_con` must be an integer >= 0, got {plain(n_con)}.")
         if not isinstance(n_obj, (int, np.integer)) or n_obj < 1:
-            raise ValueError(f"`n_obj` must be an integer >= 1, got {n_obj!r}.")
+            raise ValueError(f"`n_obj` must be an integer >= 1, got {plain(n_obj)}.")
         self.n_var, self.n_con, self.n_obj = int(n_var), int(n_con), int(n_obj)
         self.x = np.zeros((0, self.n_var))
         self.f = np.zeros((0, self.n_obj))
@@ -231,8 +232,8 @@ class SampleSet:
                 dvs = case.get_design_vars(scaled=False)
                 missing = [n for n in desvar_names if n not in dvs]
                 if missing:
-                    raise ValueError(f"`restart_from` file {path!r} has no design variable "
-                                     f"{missing[0]!r}; it was written by another problem.")
+                    raise ValueError(f"`restart_from` file {plain(path)} has no design variable "
+                                     f"{plain(missing[0])}; it was written by another problem.")
                 x = np.concatenate([np.ravel(dvs[n]) for n in desvar_names])
                 objs = case.get_objectives(scaled=False)
                 f = np.array([np.ravel(objs[n])[0] if n in objs else np.nan

@@ -11,6 +11,8 @@ bits, enough to make a restarted run leave the path of the run it continues).
 
 import numpy as np
 
+from omffd._messages import plain
+
 __all__ = ["driver_affine_scaling", "driver_scale", "driver_unscale_design"]
 
 
@@ -46,7 +48,7 @@ def driver_scale(driver, kind, v):
     """
     if kind not in ("design_var", "objective", "constraint"):
         raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
-                         f"{kind!r}.")
+                         f"{plain(kind)}.")
     vec = _driver_vector(driver, kind)
     n = vec.asarray().size
     v = np.asarray(v, dtype=float)
@@ -86,7 +88,7 @@ def driver_affine_scaling(driver, kind):
     """
     if kind not in ("design_var", "objective", "constraint"):
         raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
-                         f"{kind!r}.")
+                         f"{plain(kind)}.")
     vec = _driver_vector(driver, kind)
     n = vec.asarray().size
     if n == 0:

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
+from omffd._messages import plain
+
 __all__ = ["SobolIndices", "sobol_indices"]
 
 
@@ -81,7 +83,7 @@ def sobol_indices(func, lower, upper, n_base=1024, seed=None, names=None):
     if lower.ndim != 1 or lower.shape != upper.shape:
         raise ValueError("`lower` and `upper` must be 1-D arrays of the same length.")
     if not isinstance(n_base, (int, np.integer)) or n_base < 8:
-        raise ValueError(f"`n_base` must be an integer >= 8, got {n_base!r}.")
+        raise ValueError(f"`n_base` must be an integer >= 8, got {plain(n_base)}.")
     d = lower.size
     names = tuple(f"x{i}" for i in range(d)) if names is None else tuple(names)
     if len(names) != d:

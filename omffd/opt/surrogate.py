@@ -9,6 +9,8 @@ means and standard deviations for all responses at once.
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
+from omffd._messages import plain
+
 __all__ = ["KrigingSurrogate"]
 
 
@@ -71,9 +73,9 @@ class KrigingSurrogate:
         if not np.all(upper > lower):
             raise ValueError("`upper` must be greater than `lower` for every variable.")
         if model not in ("KRG", "KPLS"):
-            raise ValueError(f"`model` must be 'KRG' or 'KPLS', got {model!r}.")
+            raise ValueError(f"`model` must be 'KRG' or 'KPLS', got {plain(model)}.")
         if not isinstance(n_start, (int, np.integer)) or n_start < 1:
-            raise ValueError(f"`n_start` must be an integer >= 1, got {n_start!r}.")
+            raise ValueError(f"`n_start` must be an integer >= 1, got {plain(n_start)}.")
         self.lower, self.upper = lower, upper
         self.model, self.n_start, self.n_comp = model, int(n_start), int(n_comp)
         self.corr, self.nugget, self.seed = corr, float(nugget), seed

@@ -28,6 +28,7 @@ from openmdao.core.analysis_error import AnalysisError
 from openmdao.core.driver import Driver, RecordingDebugging
 from openmdao.utils.record_util import create_local_meta
 
+from omffd._messages import plain
 from omffd.opt.driver_layout import DriverLayout
 from omffd.opt.driver_options import declare_driver_options
 from omffd.opt.hypervolume_indicator import hypervolume
@@ -231,7 +232,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         if lay.n_obj == 1 or ref.size != lay.n_obj or not np.all(np.isfinite(ref)):
             raise ValueError(f"{self.msginfo}: `ref_point` must hold one finite value per "
                              f"objective ({lay.n_obj}) of a run with 2 or 3 objectives, got "
-                             f"{self.options['ref_point']!r}.")
+                             f"{plain(self.options['ref_point'])}.")
         return lay.to_scaled("objective", ref)
 
     def _initial_ref(self):
