@@ -44,7 +44,15 @@ class AnalyticComp(om.ExplicitComponent):
             self.add_output("g", np.zeros(self.options["n_con"]))
 
     def compute(self, inputs, outputs):
-        """Evaluate the function at ``x``."""
+        """Evaluate the function at ``x``.
+
+        Parameters
+        ----------
+        inputs : Vector
+            Holds ``x``.
+        outputs : Vector
+            Receives ``f`` (and ``g``).
+        """
         x = inputs["x"][None, :]
         outputs["f"] = np.ravel(self.options["func"](x))[0]
         if self.options["constraint"] is not None:

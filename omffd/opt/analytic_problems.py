@@ -26,7 +26,18 @@ def _zdt_g(x):
 
 
 def zdt1(x):
-    """ZDT1 (convex front), ``x`` in ``[0, 1]^n``; returns (n, 2) objectives."""
+    """ZDT1 (convex front).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[0, 1]^n_var``.
+
+    Returns
+    -------
+    (n, 2) ndarray
+        The two objectives.
+    """
     x = np.atleast_2d(x)
     g = _zdt_g(x)
     f1 = x[:, 0]
@@ -34,7 +45,18 @@ def zdt1(x):
 
 
 def zdt2(x):
-    """ZDT2 (concave front), ``x`` in ``[0, 1]^n``; returns (n, 2) objectives."""
+    """ZDT2 (concave front).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[0, 1]^n_var``.
+
+    Returns
+    -------
+    (n, 2) ndarray
+        The two objectives.
+    """
     x = np.atleast_2d(x)
     g = _zdt_g(x)
     f1 = x[:, 0]
@@ -42,7 +64,18 @@ def zdt2(x):
 
 
 def zdt3(x):
-    """ZDT3 (disconnected front), ``x`` in ``[0, 1]^n``; returns (n, 2) objectives."""
+    """ZDT3 (disconnected front).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[0, 1]^n_var``.
+
+    Returns
+    -------
+    (n, 2) ndarray
+        The two objectives.
+    """
     x = np.atleast_2d(x)
     g = _zdt_g(x)
     f1 = x[:, 0]
@@ -51,7 +84,12 @@ def zdt3(x):
 
 
 def bnh(x):
-    """Binh and Korn's constrained problem, ``x`` in ``[0, 5] x [0, 3]``.
+    """Binh and Korn's constrained problem.
+
+    Parameters
+    ----------
+    x : (n, 2) array_like
+        Points in ``[0, 5] x [0, 3]``.
 
     Returns
     -------
@@ -68,7 +106,18 @@ def bnh(x):
 
 
 def branin(x):
-    """Branin function on ``[-5, 10] x [0, 15]``; returns (n,) values (minimum 0.397887)."""
+    """Branin function (minimum 0.397887).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[-5, 10] x [0, 15]``, n_var = 2.
+
+    Returns
+    -------
+    (n,) ndarray
+        The function values.
+    """
     x = np.atleast_2d(x)
     x1, x2 = x[:, 0], x[:, 1]
     a, b, c = 1.0, 5.1 / (4 * np.pi**2), 5.0 / np.pi
@@ -82,6 +131,16 @@ def branin_constraint(x):
     After Parr et al. (2012): all three unconstrained global minima, (-pi, 12.275),
     (pi, 2.275) and (9.42478, 2.475), are infeasible, and the constrained minimum lies on
     the constraint boundary.
+
+    Parameters
+    ----------
+    x : (n, 2) array_like
+        Points in ``[-5, 10] x [0, 15]``.
+
+    Returns
+    -------
+    (n,) ndarray
+        The constraint values (feasible where <= 0).
     """
     x = np.atleast_2d(x)
     u = (x[:, 0] + 5.0) / 15.0
@@ -97,7 +156,18 @@ _H_ALPHA = np.array([1.0, 1.2, 3.0, 3.2])
 
 
 def hartmann6(x):
-    """Six-dimensional Hartmann function on ``[0, 1]^6``; minimum -3.32237."""
+    """Six-dimensional Hartmann function (minimum -3.32237).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[0, 1]^6``.
+
+    Returns
+    -------
+    (n,) ndarray
+        The function values.
+    """
     x = np.atleast_2d(x)
     inner = np.sum(_H_A[None] * (x[:, None, :] - _H_P[None]) ** 2, axis=2)
     return -np.sum(_H_ALPHA * np.exp(-inner), axis=1)
@@ -109,14 +179,36 @@ _H3_P = 1e-4 * np.array([[3689, 1170, 2673], [4699, 4387, 7470], [1091, 8732, 55
 
 
 def hartmann3(x):
-    """Three-dimensional Hartmann function on ``[0, 1]^3``; minimum -3.86278."""
+    """Three-dimensional Hartmann function (minimum -3.86278).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[0, 1]^3``.
+
+    Returns
+    -------
+    (n,) ndarray
+        The function values.
+    """
     x = np.atleast_2d(x)
     inner = np.sum(_H3_A[None] * (x[:, None, :] - _H3_P[None]) ** 2, axis=2)
     return -np.sum(_H_ALPHA * np.exp(-inner), axis=1)
 
 
 def log_goldstein_price(x):
-    """Logarithm of the Goldstein-Price function on ``[-2, 2]^2``; minimum log 3 at (0, -1)."""
+    """Logarithm of the Goldstein-Price function (minimum log 3 at (0, -1)).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[-2, 2]^2``.
+
+    Returns
+    -------
+    (n,) ndarray
+        The function values.
+    """
     x = np.atleast_2d(x)
     x1, x2 = x[:, 0], x[:, 1]
     a = 1 + (x1 + x2 + 1) ** 2 * (19 - 14 * x1 + 3 * x1**2 - 14 * x2 + 6 * x1 * x2 + 3 * x2**2)
@@ -126,7 +218,18 @@ def log_goldstein_price(x):
 
 
 def six_hump_camel(x):
-    """Six-hump camel function on ``[-3, 3] x [-2, 2]``; minimum -1.03163 (two points)."""
+    """Six-hump camel function (minimum -1.03163, at two points).
+
+    Parameters
+    ----------
+    x : (n, n_var) array_like
+        Points in ``[-3, 3] x [-2, 2]``.
+
+    Returns
+    -------
+    (n,) ndarray
+        The function values.
+    """
     x = np.atleast_2d(x)
     x1, x2 = x[:, 0], x[:, 1]
     return ((4 - 2.1 * x1**2 + x1**4 / 3) * x1**2 + x1 * x2 + (-4 + 4 * x2**2) * x2**2)

@@ -9,6 +9,7 @@ units given to ``add_design_var``/``add_objective``/``add_constraint``).
 
 import numpy as np
 
+from omffd.opt._openmdao import driver_metadata
 from omffd.opt.scaling import driver_affine_scaling, driver_scale, driver_unscale_design
 
 __all__ = ["DriverLayout"]
@@ -44,19 +45,20 @@ class DriverLayout:
 
     def __init__(self, driver, equality_tol=1e-4, max_objectives=1):
         msg = driver.msginfo
-        n_obj = len(driver._objs)
+        objs = driver_metadata(driver, "objective")
+        n_obj = len(objs)
         if not 1 <= n_obj <= max_objectives:
             want = "exactly one objective" if max_objectives == 1 else (
                 f"1 to {max_objectives} objectives")
             raise ValueError(f"{msg}: needs {want}, got {n_obj}.")
-        self.obj_names = list(driver._objs)
-        for name, meta in driver._objs.items():
+        self.obj_names = list(objs)
+        for name, meta in objs.items():
             if meta["size"] != 1:
                 raise ValueError(f"{msg}: objective '{name}' must be a scalar, got size "
                                  f"{meta['size']}.")
         dvb = driver.autoscaler.get_bounds_scaling("design_var")
         lo, hi, self.slices, start = [], [], {}, 0
-        for name, meta in driver._designvars.items():
+        for name, meta in driver_metadata(driver, "design_var").items():
             size, b = int(meta["size"]), dvb[name]
             low = np.full(size, -np.inf) if b.lower is None else np.broadcast_to(b.lower, size)
             up = np.full(size, np.inf) if b.upper is None else np.broadcast_to(b.upper, size)
@@ -69,8 +71,9 @@ class DriverLayout:
             start += size
         self.lower, self.upper = np.concatenate(lo), np.concatenate(hi)
         cb = driver.autoscaler.get_bounds_scaling("constraint")
-        clo, chi, self.con_names = [], [], list(driver._cons)
-        for name, meta in driver._cons.items():
+        cons = driver_metadata(driver, "constraint")
+        clo, chi, self.con_names = [], [], list(cons)
+        for name, meta in cons.items():
             size, b = int(meta["size"]), cb[name]
             if b.equals is not None:
                 eq = np.broadcast_to(b.equals, size)
@@ -102,7 +105,13 @@ class DriverLayout:
         return self.con_lower.size
 
     def variable_names(self):
-        """Return the name of every scalar design variable, ``"x[1]"`` for arrays (list)."""
+        """Return the name of every scalar design variable.
+
+        Returns
+        -------
+        list of str
+            One name per column of the flat design vector, ``"x[1]"`` for array variables.
+        """
         return [f"{n}[{i}]" if sl.stop - sl.start > 1 else n
                 for n, sl in self.slices.items() for i in range(sl.stop - sl.start)]
 

@@ -33,7 +33,13 @@ class InfillCycle:
         self.layout, self.options = layout, options
 
     def new_surrogate(self):
-        """Return an unfitted :class:`~omffd.opt.surrogate.KrigingSurrogate` of the options."""
+        """Return an unfitted kriging model configured by the driver's options.
+
+        Returns
+        -------
+        KrigingSurrogate
+            Not fitted yet.
+        """
         opts, lay = self.options, self.layout
         return KrigingSurrogate(lay.lower, lay.upper, model=opts["surrogate"],
                                 n_start=opts["n_start"], n_comp=opts["n_comp"],

@@ -27,8 +27,9 @@ class ModelState:
     """
 
     def __init__(self, model):
-        self._outputs = model._outputs.asarray(copy=True)
-        self._inputs = model._inputs.asarray(copy=True)
+        inputs, outputs, _ = model.get_nonlinear_vectors()
+        self._outputs = outputs.asarray(copy=True)
+        self._inputs = inputs.asarray(copy=True)
 
     @property
     def nbytes(self):
@@ -43,7 +44,7 @@ class ModelState:
         model : openmdao.api.Group
             The model the copy was taken from (same setup).
         """
-        outputs, inputs = model._outputs, model._inputs
+        inputs, outputs, _ = model.get_nonlinear_vectors()
         if outputs.asarray().shape != self._outputs.shape or (
                 inputs.asarray().shape != self._inputs.shape):
             raise ValueError("The model was set up again since its state was copied; "

@@ -228,10 +228,14 @@ class SurrogateResult:
                 "success": self.success.copy()}
 
     def best_history(self):
-        """Return the best feasible objective after each sample, (n,) ndarray (inf before).
+        """Return the best feasible objective after each sample.
 
-        For several objectives: the hypervolume of the feasible samples so far (scaled,
-        against :attr:`ref_point`).
+        Returns
+        -------
+        (n,) ndarray
+            One objective: the best feasible value so far (``inf`` before the first feasible
+            sample). Several: the hypervolume of the feasible samples so far (scaled, against
+            :attr:`ref_point`).
         """
         if self.n_obj == 1:
             vals = np.where(self.feasible, self.f, np.inf)

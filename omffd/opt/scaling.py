@@ -12,6 +12,7 @@ bits, enough to make a restarted run leave the path of the run it continues).
 import numpy as np
 
 from omffd._messages import plain
+from omffd.opt._openmdao import driver_vector
 
 __all__ = ["driver_affine_scaling", "driver_scale", "driver_unscale_design"]
 
@@ -49,7 +50,7 @@ def driver_scale(driver, kind, v):
     if kind not in ("design_var", "objective", "constraint"):
         raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
                          f"{plain(kind)}.")
-    vec = _driver_vector(driver, kind)
+    vec = driver_vector(driver, kind)
     n = vec.asarray().size
     v = np.asarray(v, dtype=float)
     if v.shape[-1:] != (n,):
@@ -89,7 +90,7 @@ def driver_affine_scaling(driver, kind):
     if kind not in ("design_var", "objective", "constraint"):
         raise ValueError(f"`kind` must be 'design_var', 'objective' or 'constraint', got "
                          f"{plain(kind)}.")
-    vec = _driver_vector(driver, kind)
+    vec = driver_vector(driver, kind)
     n = vec.asarray().size
     if n == 0:
         return np.ones(0), np.zeros(0)
@@ -125,7 +126,7 @@ def driver_unscale_design(driver, x):
     (..., n_var) ndarray
         Bit for bit the values the driver sets into the model for `x`.
     """
-    vec = _driver_vector(driver, "design_var")
+    vec = driver_vector(driver, "design_var")
     n = vec.asarray().size
     x = np.asarray(x, dtype=float)
     if x.shape[-1:] != (n,):
@@ -138,8 +139,3 @@ def driver_unscale_design(driver, x):
         out[i] = vec.asarray()
     return out.reshape(x.shape)
 
-
-def _driver_vector(driver, kind):
-    # OpenMDAO has no public handle on the driver's flat vectors: ``Driver._vectors`` is the
-    # base class's own member, used the same way by OpenMDAO's ScipyOptimizeDriver
-    return driver._vectors[kind]

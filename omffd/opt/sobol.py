@@ -40,11 +40,23 @@ class SobolIndices:
     names: tuple
 
     def ranking(self):
-        """Return the variable indices sorted from the most to the least significant (total)."""
+        """Return the variable indices from the most to the least significant.
+
+        Returns
+        -------
+        (n_var,) ndarray of int
+            Sorted by decreasing total index.
+        """
         return np.argsort(-self.total, kind="stable")
 
     def table(self):
-        """Return a plain-text table of the indices, one variable a line."""
+        """Return a plain-text table of the indices.
+
+        Returns
+        -------
+        str
+            A header line, then one line per variable (most significant first).
+        """
         lines = [f"{'variable':>12s} {'S_i':>8s} {'ST_i':>8s}"]
         for i in self.ranking():
             lines.append(f"{self.names[i]:>12s} {self.first[i]:8.4f} {self.total[i]:8.4f}")

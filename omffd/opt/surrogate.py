@@ -88,7 +88,18 @@ class KrigingSurrogate:
         return self.lower.size
 
     def to_unit(self, x):
-        """Map design points (n, n_var) to the unit cube."""
+        """Map design points to the unit cube.
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Design points.
+
+        Returns
+        -------
+        (n, n_var) ndarray
+            ``(x - lower) / (upper - lower)``.
+        """
         return (np.asarray(x, dtype=float) - self.lower) / (self.upper - self.lower)
 
     def _new_model(self):

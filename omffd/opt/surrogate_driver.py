@@ -29,6 +29,7 @@ from openmdao.core.driver import Driver, RecordingDebugging
 from openmdao.utils.record_util import create_local_meta
 
 from omffd._messages import plain
+from omffd.opt._openmdao import recorder_paths
 from omffd.opt.driver_layout import DriverLayout
 from omffd.opt.driver_options import declare_driver_options
 from omffd.opt.hypervolume_indicator import hypervolume
@@ -203,8 +204,8 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             add_prior_samples(self._samples, lay, opts["prior_samples"], self.msginfo)
         restarted = SampleSet(lay.n_var, lay.n_con, lay.n_obj)
         if opts["restart_from"] is not None:
-            own = [getattr(r, "_filepath", "") or "" for r in self._rec_mgr]
-            add_restart_samples(restarted, lay, opts["restart_from"], own, self.msginfo)
+            add_restart_samples(restarted, lay, opts["restart_from"], recorder_paths(self),
+                                self.msginfo)
         self._pool = RestartPool(restarted)
         self._bar = ProgressBar(opts["max_evaluations"], initial=len(restarted),
                                 label=self._label(), mode=opts["progress"])
@@ -219,7 +220,13 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         return res.failed
 
     def get_exit_status(self):
-        """Return ``"SUCCESS"``, or ``"FAIL: "`` followed by the reason (str)."""
+        """Return the outcome of the last run.
+
+        Returns
+        -------
+        str
+            ``"SUCCESS"``, or ``"FAIL: "`` followed by the reason.
+        """
         if self.result.success:
             return "SUCCESS"
         return f"FAIL: {getattr(self, '_message', '') or 'the driver has not run'}"

@@ -1,0 +1,132 @@
+"""The OpenMDAO (3.45) members omffd.opt uses that are not public API, in one place (private).
+
+Everything else in :mod:`omffd.opt` goes through OpenMDAO's public API: ``Driver.autoscaler``
+and its ``apply_*_scaling`` methods, ``get_objective_values``, ``get_constraint_values``,
+``add_recorder``, ``System.get_nonlinear_vectors``, ``System.run_solve_nonlinear``,
+``CaseReader``, ``RecordingDebugging``. A custom driver, however, can only be written against
+the :class:`~openmdao.core.driver.Driver` base class's own protected members -- OpenMDAO's own
+drivers (``ScipyOptimizeDriver``, ``SimpleGADriver``, ``DOEDriver``) use the same ones -- and a
+few reads have no public equivalent at all. They are:
+
+Read through the functions of this module (no public equivalent):
+
+- ``Driver._designvars``, ``_objs``, ``_cons`` (:func:`driver_metadata`): the metadata of the
+  driver's variables in the order of its flat vectors. ``System.get_design_vars()`` and its
+  siblings are public but are the model's view, not the dicts the driver's vectors follow.
+- ``Driver._vectors`` (:func:`driver_vector`): the flat ``OptimizerVector`` the autoscaler
+  acts on; scaling and unscaling by the driver's own arithmetic need it.
+- ``Driver._problem()`` (:func:`driver_problem`): the driver's weak reference to its Problem.
+- ``Driver._rec_mgr`` and ``SqliteRecorder._filepath`` (:func:`recorder_paths`,
+  :func:`has_recorders`): which files this run records into (they are truncated at start-up,
+  so a restart from one of them must be refused).
+
+Members of the driver classes themselves (:data:`DRIVER_MEMBERS`): the hooks a Driver subclass
+overrides and the protected methods and attributes it calls, as OpenMDAO's drivers do.
+"""
+
+__all__ = ["DRIVER_MEMBERS", "driver_metadata", "driver_problem", "driver_vector",
+           "has_recorders", "recorder_paths"]
+
+#: Protected members of :class:`openmdao.core.driver.Driver` that ``SurrogateDriver`` and its
+#: mixin ``ParallelEvaluation`` override or use as ``self._...``, and why.
+DRIVER_MEMBERS = {
+    "_declare_options": "hook: declare the driver's options",
+    "_get_name": "hook: the name of the recorded cases",
+    "_get_recorder_metadata": "hook: the success flag and message of each recorded case",
+    "_setup_comm": "hook: split the communicator into models (parallel batches)",
+    "_setup_recording": "hook: only rank 0 records when every rank runs a Problem",
+    "_run": "hook: broadcast the seed and share the final state (parallel batches)",
+    "_set_design_vars": "set the scaled design vector into the model (OpenMDAO's unscaling)",
+    "_run_solve_nonlinear": "run the model once, counted in the driver's statistics",
+    "_check_for_missing_objective": "the error OpenMDAO's drivers give without an objective",
+    "_get_vars_to_record": "what a rank that does not record would record",
+    "_filtered_vars_to_record": "set with the above, read by OpenMDAO's record_iteration",
+    "_rec_mgr": "the recording manager: swapped for a capture during a parallel batch",
+    "_recording_iter": "the iteration stack: rank 0 records the gathered cases in order",
+    "_problem": "the driver's weak reference to its Problem",
+    "_vectors": "the flat design vector that _set_design_vars reads",
+}
+
+
+def driver_metadata(driver, kind):
+    """Return the metadata dict of the driver's design variables, objectives or constraints.
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        A driver after ``final_setup``.
+    kind : {"design_var", "objective", "constraint"}
+        Which variables.
+
+    Returns
+    -------
+    dict
+        Name to metadata, in the order of the driver's flat vector.
+    """
+    return {"design_var": driver._designvars, "objective": driver._objs,
+            "constraint": driver._cons}[kind]
+
+
+def driver_vector(driver, kind):
+    """Return the driver's flat vector of design variables, objectives or constraints.
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        A driver after ``final_setup``.
+    kind : {"design_var", "objective", "constraint"}
+        Which vector.
+
+    Returns
+    -------
+    openmdao.vectors.optimizer_vector.OptimizerVector
+    """
+    return driver._vectors[kind]
+
+
+def driver_problem(driver):
+    """Return the Problem a driver belongs to.
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        A driver attached to a Problem.
+
+    Returns
+    -------
+    openmdao.api.Problem
+    """
+    return driver._problem()
+
+
+def has_recorders(driver):
+    """Return whether recorders are attached to the driver (bool).
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        The driver.
+
+    Returns
+    -------
+    bool
+    """
+    return driver._rec_mgr.has_recorders()
+
+
+def recorder_paths(driver):
+    """Return the files the driver's recorders write (list of str; "" for other recorders).
+
+    Parameters
+    ----------
+    driver : openmdao.core.driver.Driver
+        The driver, after its recorders started up (their paths are final then).
+
+    Returns
+    -------
+    list of str
+    """
+    from openmdao.recorders.sqlite_recorder import SqliteRecorder
+
+    return [str(rec._filepath) if isinstance(rec, SqliteRecorder) else ""
+            for rec in driver._rec_mgr]
