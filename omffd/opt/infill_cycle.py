@@ -13,6 +13,7 @@ import numpy as np
 
 from omffd.opt.infill import infill_search
 from omffd.opt.pareto_infill import pareto_infill_search
+from omffd.opt.sobol import sobol_indices
 from omffd.opt.surrogate import KrigingSurrogate
 
 __all__ = ["InfillCycle"]
@@ -44,6 +45,33 @@ class InfillCycle:
         return KrigingSurrogate(lay.lower, lay.upper, model=opts["surrogate"],
                                 n_start=opts["n_start"], n_comp=opts["n_comp"],
                                 corr=opts["corr"], seed=opts["seed"])
+
+    def significance(self, samples, surrogate=None):
+        """Return the Sobol indices of each objective's kriging mean.
+
+        Parameters
+        ----------
+        samples : SampleSet
+            The run's samples.
+        surrogate : KrigingSurrogate, optional
+            The objective models of the last cycle; fitted to the successful samples if None.
+
+        Returns
+        -------
+        list of SobolIndices or None
+            One per objective; None when ``sobol_samples`` is 0 or fewer than 3 samples
+            succeeded.
+        """
+        opts, lay, s = self.options, self.layout, samples
+        if not opts["sobol_samples"] or s.success.sum() < 3:
+            return None
+        sur = surrogate
+        if sur is None:
+            sur = self.new_surrogate().fit(s.x[s.success], s.f[s.success])
+        return [sobol_indices(lambda x, j=j: sur.predict(x)[0][:, j], lay.lower, lay.upper,
+                              n_base=opts["sobol_samples"], seed=opts["seed"],
+                              names=lay.variable_names())
+                for j in range(lay.n_obj)]
 
     def run(self, samples, rng, ref=None):
         """Fit the models and search the next batch.

@@ -96,6 +96,44 @@ class SurrogateResult:
     ref_point: np.ndarray = None
     ref_point_model: np.ndarray = None
 
+    @classmethod
+    def from_samples(cls, samples, layout, front, ref, **outcome):
+        """Return the result of a driver's samples.
+
+        Parameters
+        ----------
+        samples : SampleSet
+            Every sample of the run (scaled).
+        layout : DriverLayout
+            The driver's layout and scaling.
+        front : InfillResult or ParetoInfillResult or None
+            The last infill search (None if no cycle ran).
+        ref : (n_obj,) ndarray or None
+            Scaled reference point of the hypervolume.
+        **outcome
+            The remaining fields (``violation``, ``history``, ``sobol``, ``converged``,
+            ``n_evaluations``, ``feasibility_tol``, ``failed``, ``message``).
+
+        Returns
+        -------
+        SurrogateResult
+        """
+        s, lay = samples, layout
+        one = lay.n_obj == 1
+        f_model = lay.to_model("objective", s.f)
+        return cls(
+            x=s.x.copy(), f=s.f[:, 0].copy() if one else s.f.copy(), c=s.c.copy(),
+            x_model=lay.to_model("design_var", s.x), f_model=f_model[:, 0] if one else f_model,
+            c_model=lay.to_model("constraint", s.c), success=s.success.copy(),
+            source=s.source.copy(), cycle=s.cycle.copy(),
+            front_x=np.zeros((0, lay.n_var)) if front is None else front.front_x,
+            front_mean=(np.zeros((0,) if one else (0, lay.n_obj)) if front is None
+                        else front.front_mean),
+            front_ei=np.zeros(0) if front is None else front.front_ei,
+            desvar_slices=dict(lay.slices), objective_names=list(lay.obj_names),
+            ref_point=None if ref is None else ref.copy(),
+            ref_point_model=None if ref is None else lay.to_model("objective", ref), **outcome)
+
     @property
     def n_obj(self):
         """Number of objectives (int)."""

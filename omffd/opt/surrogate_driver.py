@@ -10,8 +10,9 @@ it goes through the driver's recorders with a success flag. Evaluations that rai
 excluded from the models, and a ball around them is excluded from the infill search.
 
 Restart: ``restart_from`` names the recorder file(s) of earlier runs of the same problem; their
-driver cases are read back and never re-evaluated, and the run records into its own recorder
-file. OpenMDAO truncates a recorder file when a new problem opens it, so the recorder of the
+driver cases are read back and never re-evaluated, the run replays the earlier one (with the
+same seed and options it proposes, fits and records exactly what an uninterrupted run would)
+and records into its own recorder file. OpenMDAO truncates a recorder file when a new problem opens it, so the recorder of the
 restarted run must be a *different* file -- the driver refuses to run otherwise.
 
 At the end the model is left at the best design (option ``final_state``): the inputs and
@@ -41,7 +42,6 @@ from omffd.opt.progress_bar import ProgressBar
 from omffd.opt.restart_pool import RestartPool
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import INTERRUPTED, SampleSet
-from omffd.opt.sobol import sobol_indices
 
 __all__ = ["SurrogateDriver"]
 
@@ -342,46 +342,20 @@ class SurrogateDriver(ParallelEvaluation, Driver):
     # ------------------------------------------------------------------ outcome
     def _sobol(self, sur):
         """Sobol indices of each objective model (of the last cycle; fitted if none ran)."""
-        s, opts, lay = self._samples, self.options, self._lay
-        if not opts["sobol_samples"] or s.success.sum() < 3:
-            return None
-        if sur is None:
-            sur = InfillCycle(lay, opts).new_surrogate().fit(s.x[s.success], s.f[s.success])
-        out = []
-        for j, name in enumerate(lay.obj_names):
-            sob = sobol_indices(lambda x, j=j: sur.predict(x)[0][:, j], lay.lower, lay.upper,
-                                n_base=opts["sobol_samples"], seed=opts["seed"],
-                                names=lay.variable_names())
+        sobol = InfillCycle(self._lay, self.options).significance(self._samples, sur)
+        for name, sob in zip(self._lay.obj_names, sobol or []):
             _logger.info("%s significance of the design variables for %s (Sobol):\n%s",
                          self._label(), name, sob.table())
-            out.append(sob)
-        return out[0] if lay.n_obj == 1 else out
+        return sobol[0] if sobol and self._lay.n_obj == 1 else sobol
 
     def _make_result(self, history, front, converged, n_evaluations, sur):
-        s, opts, lay = self._samples, self.options, self._lay
         sobol = self._sobol(sur)
         failed, message = self._outcome()
         message = f"{message} {self._finish_state()}"
-        one = lay.n_obj == 1
-        f_model = lay.to_model("objective", s.f)
-        empty = np.zeros((0, lay.n_var))
-        return SurrogateResult(
-            x=s.x.copy(), f=s.f[:, 0].copy() if one else s.f.copy(), c=s.c.copy(),
-            x_model=lay.to_model("design_var", s.x),
-            f_model=f_model[:, 0] if one else f_model,
-            c_model=lay.to_model("constraint", s.c),
-            violation=self._violation(), success=s.success.copy(),
-            source=s.source.copy(), cycle=s.cycle.copy(),
-            front_x=empty if front is None else front.front_x,
-            front_mean=(np.zeros((0,) if one else (0, lay.n_obj)) if front is None
-                        else front.front_mean),
-            front_ei=np.zeros(0) if front is None else front.front_ei,
-            desvar_slices=dict(lay.slices), history=history, sobol=sobol,
-            converged=converged, n_evaluations=n_evaluations,
-            feasibility_tol=opts["feasibility_tol"], failed=failed, message=message,
-            objective_names=list(lay.obj_names),
-            ref_point=None if self._ref is None else self._ref.copy(),
-            ref_point_model=None if self._ref is None else lay.to_model("objective", self._ref))
+        return SurrogateResult.from_samples(
+            self._samples, self._lay, front, self._ref, violation=self._violation(),
+            history=history, sobol=sobol, converged=converged, n_evaluations=n_evaluations,
+            feasibility_tol=self.options["feasibility_tol"], failed=failed, message=message)
 
     def _outcome(self):
         """Return ``(failed, message)`` of the run."""
