@@ -249,6 +249,12 @@ def test_killed_run_restarts_from_its_recorder_without_re_evaluating(tmp_path):
                        "best": summary["best"]}
     recorded = sum(len(_driver_cases(p)) for p in (first, second, third))
     assert recorded == 20
+    # the three killed runs together evaluated exactly the points of an uninterrupted run
+    whole = tmp_path / "whole.log"
+    out = _run_script(tmp_path, whole, tmp_path / "whole.sql", "-", -1)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout.strip().splitlines()[-1])["best"] == summary["best"]
+    assert [tuple(json.loads(line)) for line in whole.read_text().splitlines()] == evaluated
 
 
 class _Rod(om.ExplicitComponent):
