@@ -12,8 +12,9 @@ excluded from the models, and a ball around them is excluded from the infill sea
 Restart: ``restart_from`` names the recorder file(s) of earlier runs of the same problem; their
 driver cases are read back and never re-evaluated, the run replays the earlier one (with the
 same seed and options it proposes, fits and records exactly what an uninterrupted run would)
-and records into its own recorder file. OpenMDAO truncates a recorder file when a new problem opens it, so the recorder of the
-restarted run must be a *different* file -- the driver refuses to run otherwise.
+and records into its own recorder file. OpenMDAO truncates a recorder file when a new problem
+opens it, so the recorder of the restarted run must be a *different* file -- the driver refuses
+to run otherwise.
 
 At the end the model is left at the best design (option ``final_state``): the inputs and
 outputs copied when it was evaluated are put back, so ``prob.get_val(...)`` gives the optimum
