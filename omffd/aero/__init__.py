@@ -12,6 +12,8 @@ nor OpenAeroStruct until a model is built.
   mesh and thickness-to-chord ratios;
 - :class:`~omffd.aero.wing_model.WingModel`: the OpenMDAO model, pilot displacements and angle
   of attack to lift and drag counts on the fixed reference area (OpenAeroStruct);
+- :class:`~omffd.aero.wing_multipoint_model.WingMultiPointModel`: the same wing at several
+  flight conditions (one angle of attack each), the deformed geometry shared;
 - :class:`~omffd.aero.vlm_mesh_comp.VLMMeshComp`,
   :class:`~omffd.aero.reference_coefficients_comp.ReferenceCoefficientsComp`: its components.
 """
@@ -24,6 +26,9 @@ __all__, __getattr__, __dir__ = lazy_namespace(__name__, {
     "VLMSurfaceMap": "omffd.aero.vlm_surface_map",
     "WingGeometry": "omffd.aero.wing_geometry",
     "WingModel": "omffd.aero.wing_model",
+    "WingMultiPointModel": "omffd.aero.wing_multipoint_model",
     "WingParameterization": "omffd.aero.wing_parameterization",
+    "aero_surface": "omffd.aero.wing_model",
+    "declare_aero_options": "omffd.aero.wing_model",
     "import_openaerostruct": "omffd.aero.wing_model",
 })

@@ -26,7 +26,7 @@ from omffd.aero.wing_parameterization import WingParameterization
 from omffd.manipulation.constraints.volume import VolumeConstraint
 from omffd.om.ffd_group import FFDGroup
 
-__all__ = ["WingModel", "import_openaerostruct"]
+__all__ = ["WingModel", "aero_surface", "declare_aero_options", "import_openaerostruct"]
 
 #: Flight condition of the seed paper's Sec. V.A (Mach, Reynolds number on the reference
 #: chord); speed and density only scale the dimensional forces.
@@ -52,6 +52,50 @@ def import_openaerostruct():
         raise ImportError("the wing model needs OpenAeroStruct: pip install \"omffd[aero]\" "
                           f"(or pip install openaerostruct); {err}") from err
     return AeroPoint
+
+
+def declare_aero_options(opt):
+    """Declare the options of the aerodynamic model shared by every flight condition.
+
+    ``reynolds``, ``compressible``, ``with_viscous``, ``with_wave``, ``k_lam``, ``c_max_t``
+    (see :class:`WingModel`).
+
+    Parameters
+    ----------
+    opt : openmdao.utils.options_dictionary.OptionsDictionary
+        A group's ``options``.
+    """
+    opt.declare("reynolds", default=FLIGHT["reynolds"], types=float, lower=0.0,
+                desc="Reynolds number on the geometry's reference chord")
+    opt.declare("compressible", default=True, types=bool,
+                desc="Prandtl-Glauert correction of the vortex lattice")
+    opt.declare("with_viscous", default=True, types=bool, desc="Viscous (form) drag")
+    opt.declare("with_wave", default=True, types=bool, desc="Wave drag (Korn equation)")
+    opt.declare("k_lam", default=0.05, types=float, lower=0.0, upper=1.0,
+                desc="Laminar fraction of the chord (OpenAeroStruct's k_lam)")
+    opt.declare("c_max_t", default=0.303, types=float, lower=0.0, upper=1.0,
+                desc="Chordwise position of the maximum thickness (form factor)")
+
+
+def aero_surface(opt, mesh):
+    """Return OpenAeroStruct's surface dictionary of the wing.
+
+    Parameters
+    ----------
+    opt : openmdao.utils.options_dictionary.OptionsDictionary
+        Options declared by :func:`declare_aero_options`.
+    mesh : (nx, ny, 3) ndarray
+        The undeformed camber mesh (initial values; the deformed one is connected).
+
+    Returns
+    -------
+    dict
+        Half wing (``symmetry``), projected area, no ``CL0``/``CD0`` offsets, the drag options.
+    """
+    return {"name": "wing", "symmetry": True, "S_ref_type": "projected", "mesh": mesh,
+            "CL0": 0.0, "CD0": 0.0, "k_lam": opt["k_lam"], "c_max_t": opt["c_max_t"],
+            "with_viscous": opt["with_viscous"], "with_wave": opt["with_wave"],
+            "groundplane": False}
 
 
 class WingModel(om.Group):
@@ -84,16 +128,7 @@ class WingModel(om.Group):
         opt.declare("parameterization", types=WingParameterization, recordable=False,
                     desc="Pilot points, lattice and manipulation (coarse or fine level)")
         opt.declare("mach", default=FLIGHT["mach"], types=float, lower=0.0, desc="Mach number")
-        opt.declare("reynolds", default=FLIGHT["reynolds"], types=float, lower=0.0,
-                    desc="Reynolds number on the geometry's reference chord")
-        opt.declare("compressible", default=True, types=bool,
-                    desc="Prandtl-Glauert correction of the vortex lattice")
-        opt.declare("with_viscous", default=True, types=bool, desc="Viscous (form) drag")
-        opt.declare("with_wave", default=True, types=bool, desc="Wave drag (Korn equation)")
-        opt.declare("k_lam", default=0.05, types=float, lower=0.0, upper=1.0,
-                    desc="Laminar fraction of the chord (OpenAeroStruct's k_lam)")
-        opt.declare("c_max_t", default=0.303, types=float, lower=0.0, upper=1.0,
-                    desc="Chordwise position of the maximum thickness (form factor)")
+        declare_aero_options(opt)
 
     def setup(self):
         """Add the subsystems and connect them."""
@@ -108,13 +143,8 @@ class WingModel(om.Group):
             points={"surface": geo.points}, geometry={"volume_ratio": volume},
             normalize_geometry=True, units="m"), promotes=["pilot_disp", "volume_ratio"])
         self.add_subsystem("vlm", VLMMeshComp(surface_map=vmap, points=geo.points))
-        surface = {
-            "name": "wing", "symmetry": True, "S_ref_type": "projected",
-            "mesh": vmap.mesh(geo.points), "CL0": 0.0, "CD0": 0.0, "k_lam": opt["k_lam"],
-            "c_max_t": opt["c_max_t"], "with_viscous": opt["with_viscous"],
-            "with_wave": opt["with_wave"], "groundplane": False,
-        }
-        self.add_subsystem("aero", AeroPoint(surfaces=[surface], user_specified_Sref=True,
+        self.add_subsystem("aero", AeroPoint(surfaces=[aero_surface(opt, vmap.mesh(geo.points))],
+                                             user_specified_Sref=True,
                                              compressible=opt["compressible"]),
                            promotes_inputs=["alpha", "Mach_number", "re", "v", "rho", "cg",
                                             "S_ref_total"])
