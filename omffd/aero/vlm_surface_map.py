@@ -19,6 +19,8 @@ surface's ``y`` is mirrored).
 import numpy as np
 import scipy.sparse as sp
 
+from omffd._messages import plain
+
 __all__ = ["VLMSurfaceMap"]
 
 
@@ -60,7 +62,7 @@ class VLMSurfaceMap:
         for name, val, low in (("n_chord", n_chord, 3), ("n_span", n_span, 2),
                                ("n_vlm_chord", n_vlm_chord, 2)):
             if not isinstance(val, (int, np.integer)) or val < low:
-                raise ValueError(f"{name} must be an integer >= {low}, got {val!r}")
+                raise ValueError(f"{name} must be an integer >= {low}, got {plain(val)}")
         if n_vlm_chord > n_chord:
             raise ValueError(f"n_vlm_chord ({n_vlm_chord}) must not exceed n_chord ({n_chord})")
         self.n_chord, self.n_span, self.n_vlm_chord = int(n_chord), int(n_span), int(n_vlm_chord)

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.lattice.lattice import Lattice
 from omffd.mesh.wing import (
     DLR_F4_REFERENCE,
@@ -202,7 +203,8 @@ class WingGeometry:
         """
         eta = np.atleast_1d(np.asarray(fractions, dtype=float))
         if eta.ndim != 1 or np.any((eta < 0.0) | (eta > 1.0)) or not np.all(np.isfinite(eta)):
-            raise ValueError(f"fractions must be spanwise stations in [0, 1], got {fractions}")
+            raise ValueError(f"fractions must be spanwise stations in [0, 1], got "
+                             f"{plain(fractions)}")
         y = self.sections.y[0] + eta * self.semispan
         return self._edge("le", y), self._edge("te", y)
 

@@ -14,6 +14,7 @@ finer parameterization and the map of coarse designs into it.
 
 import numpy as np
 
+from omffd._messages import plain
 from omffd.aero.wing_geometry import LATTICE_SHAPE
 from omffd.manipulation.constraints.volume import VolumeConstraint
 from omffd.manipulation.direct_manipulation import DirectManipulation
@@ -70,7 +71,7 @@ class WingParameterization:
         if eta.ndim != 1 or eta.size < 2 or np.unique(eta).size != eta.size \
                 or eta.min() <= 0 or eta.max() > 1 or eta[0] != eta.min():
             raise ValueError(f"stations must be at least 2 distinct fractions of the semispan "
-                             f"in (0, 1], the innermost first, got {stations}")
+                             f"in (0, 1], the innermost first, got {plain(stations)}")
         b = dict(DISPLACEMENT_BOUNDS)
         if bounds is not None:
             unknown = set(bounds) - set(b)
@@ -202,7 +203,7 @@ class WingParameterization:
                 or new.max() > 1 or np.any(np.isin(new, self.stations)):
             raise ValueError(f"new stations must lie outboard of {self.stations.min():.3g}, "
                              f"within the semispan and differ from the existing ones, got "
-                             f"{stations}")
+                             f"{plain(stations)}")
         le, te = self.geometry.edge_points(new)
         new_pilots = np.stack([le, te], axis=1).reshape(-1, 3)
         dm, _ = self.manipulation.enrich(new_pilots, np.zeros(self.pilots.shape))

@@ -2,6 +2,8 @@
 
 from dataclasses import asdict, dataclass
 
+from omffd._messages import plain
+
 __all__ = ["WingBudget"]
 
 
@@ -54,14 +56,14 @@ class WingBudget:
         """Validate the counts."""
         if self.fine_surrogate not in ("KRG", "KPLS"):
             raise ValueError(f"budget fine_surrogate must be 'KRG' or 'KPLS', got "
-                             f"{self.fine_surrogate!r}")
+                             f"{plain(self.fine_surrogate)}")
         for key in ("n_initial", "coarse_infill", "fine_infill", "batch_size", "n_start",
                     "infill_pop_size", "infill_generations", "sobol_samples",
                     "reference_maxiter"):
             val = getattr(self, key)
             low = 1 if key in ("n_initial", "batch_size", "n_start") else 0
             if not isinstance(val, int) or isinstance(val, bool) or val < low:
-                raise ValueError(f"budget {key} must be an integer >= {low}, got {val!r}")
+                raise ValueError(f"budget {key} must be an integer >= {low}, got {plain(val)}")
         if self.n_initial < 3:
             raise ValueError(f"budget n_initial must be >= 3 to fit a first model, got "
                              f"{self.n_initial}")

@@ -27,6 +27,7 @@ import time
 import numpy as np
 import openmdao.api as om
 
+from omffd._messages import plain
 from omffd.aero.wing_geometry import WingGeometry
 from omffd.aero.wing_model import WingModel
 from omffd.aero.wing_parameterization import ALPHA_BOUNDS, WingParameterization
@@ -104,7 +105,7 @@ class WingStudy:
         self.out = os.path.abspath(os.fspath(out))
         self.budget = budget if isinstance(budget, WingBudget) else WingBudget.named(budget)
         if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+            raise ValueError(f"seed must be a non-negative integer, got {plain(seed)}")
         self.seed, self.restart, self.reference, self.progress = seed, restart, reference, progress
         self.geometry = WingGeometry.dlr_f4() if geometry is None else geometry
         self.manifest = self._open_manifest()

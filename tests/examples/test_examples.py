@@ -21,7 +21,11 @@ EXAMPLES = {
     "fig15_16_area_enrichment.py": [],
     "fig17_rae2822.py": [],
     "table1_table2_mesh_quality.py": ["--quick"],
+    "wing_two_mach.py": ["--quick"],
 }
+
+#: Optional packages (extras) an example needs: skipped when they are missing.
+NEEDS = {"wing_two_mach.py": ["openaerostruct"]}
 
 #: Examples run by the tests of their subpackage instead (once is enough: each takes seconds),
 #: with the extras they need skipped when missing.
@@ -30,6 +34,8 @@ TESTED_ELSEWHERE = {"mdo_oas_wing.py": ROOT / "tests" / "mphys" / "test_mphys_ex
 
 @pytest.mark.parametrize("script", sorted(EXAMPLES))
 def test_example_runs_and_writes_its_figure(script, tmp_path):
+    for module in NEEDS.get(script, []):
+        pytest.importorskip(module)
     out = subprocess.run([sys.executable, str(ROOT / "examples" / script), "--out",
                           str(tmp_path), *EXAMPLES[script]], capture_output=True, text=True,
                          timeout=120, cwd=ROOT, env=ENV)
