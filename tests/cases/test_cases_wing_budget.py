@@ -25,3 +25,15 @@ def test_budget_errors_name_the_field():
         WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, fine_surrogate="RBF")
     with pytest.raises(ValueError, match="reference_maxiter must be an integer >= 0"):
         WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, reference_maxiter=1.5)
+
+
+def test_budget_and_study_errors_write_plain_numbers(tmp_path):
+    import numpy as np
+
+    from omffd.cases.wing_study import WingStudy
+
+    with pytest.raises(ValueError, match=r"budget n_initial must be an integer >= 1, got 12$"):
+        WingBudget(name="mine", n_initial=np.int64(12), coarse_infill=4, fine_infill=4)
+    with pytest.raises(ValueError, match=r"seed must be a non-negative integer, got 3$"):
+        WingStudy(tmp_path / "run", "quick", seed=np.int64(3))
+    assert not (tmp_path / "run").exists()
