@@ -22,6 +22,7 @@ import argparse
 import contextlib
 import io
 import json
+import logging
 import os
 import pathlib
 import time
@@ -41,7 +42,7 @@ from omffd.aero import (  # noqa: E402
 )
 from omffd.aero.wing_parameterization import ALPHA_BOUNDS  # noqa: E402
 from omffd.cases.wing_evaluator import WingEvaluator  # noqa: E402
-from omffd.opt import SurrogateDriver  # noqa: E402
+from omffd.opt import SurrogateDriver, hypervolume  # noqa: E402
 
 POINTS = {"m075": 0.75, "m080": 0.80}
 CL_MIN = 0.5
@@ -215,6 +216,10 @@ def summary(out):
         "baseline": {n: out["base"][n]["CD"] for n in POINTS},
         "front_ends": {"least_CD_075": pf[0].tolist(), "least_CD_080": pf[-1].tolist()},
         "front_spread": (pf.max(axis=0) - pf.min(axis=0)).tolist(),
+        # the front and the two single-Mach optima together: how much the optima add
+        "hypervolume_with_slsqp": float(hypervolume(np.vstack(
+            [pf] + [[s["trimmed"][m]["CD"] for m in POINTS] for s in singles.values()]),
+            out["ref_point"])),
         "slsqp": {n: {"CD_075": s["trimmed"]["m075"]["CD"], "CD_080": s["trimmed"]["m080"]["CD"],
                       "success": s["success"], "iterations": s["iterations"],
                       "evaluations": s["evaluations"], "gradients": s["gradients"]}
@@ -237,6 +242,8 @@ def main():
     parser.add_argument("--quick", action="store_true", help="a small budget (for the tests)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the surrogate driver")
     args = parser.parse_args()
+    logging.basicConfig(format="%(message)s")       # the driver's line per cycle, on stderr
+    logging.getLogger("omffd.opt").setLevel(logging.INFO)
     outdir = pathlib.Path(args.out)
     outdir.mkdir(parents=True, exist_ok=True)
     os.environ["OPENMDAO_WORKDIR"] = str(outdir / "openmdao")   # OpenMDAO's own files
@@ -257,13 +264,16 @@ def main():
     for f075, f080 in out["result"].pareto_f:
         print(f"  {f075:7.2f} {f080:7.2f}")
     print(f"front spread: {data['front_spread'][0]:.2f} counts at 0.75, "
-          f"{data['front_spread'][1]:.2f} at 0.80")
+          f"{data['front_spread'][1]:.2f} at 0.80; hypervolume {data['hypervolume']:.1f}, "
+          f"{data['hypervolume_with_slsqp']:.1f} with the two SLSQP optima added")
     for name, end in (("m075", "least_CD_075"), ("m080", "least_CD_080")):
         f = data["front_ends"][end]
-        print(f"SLSQP at Mach {POINTS[name]:.2f} ({s[name]['iterations']} iterations, "
-              f"success {s[name]['success']}, {data['times']['slsqp_' + name]:.0f} s): "
+        print(f"SLSQP at Mach {POINTS[name]:.2f} ({s[name]['evaluations']} evaluations + "
+              f"{s[name]['gradients']} gradients, success {s[name]['success']}, "
+              f"{data['times']['slsqp_' + name]:.0f} s): "
               f"({s[name]['CD_075']:.2f}, {s[name]['CD_080']:.2f}); front end "
-              f"({f[0]:.2f}, {f[1]:.2f})")
+              f"({f[0]:.2f}, {f[1]:.2f}), {f[0] - s[name]['CD_075']:+.2f} and "
+              f"{f[1] - s[name]['CD_080']:+.2f} counts from it")
     print(f"wrote {outdir / 'wing_two_mach.png'} and {outdir / 'wing_two_mach.json'}")
 
 
