@@ -97,7 +97,8 @@ def trimmed(evaluators, x):
     out = {}
     for name, ev in evaluators.items():
         alpha = ev.trim(x, CL_MIN)
-        out[name] = {"CD": ev.evaluate(x, alpha)["CD"], "alpha": alpha}
+        row = ev.evaluate(x, alpha)
+        out[name] = {key: row[key] for key in ("CD", "CDw", "CDv", "CDi", "alpha", "area")}
     return out
 
 
@@ -118,7 +119,8 @@ def run(budget, seed=0):
     ends = {}
     for i, name in zip((0, -1), POINTS):   # least CD at 0.75, least CD at 0.80
         d = res.pareto_design(i)
-        ends[name] = {"pilot_disp": d["pilot_disp"], "f": res.pareto_f[i].tolist()}
+        ends[name] = {"pilot_disp": d["pilot_disp"], "f": res.pareto_f[i].tolist(),
+                      "trimmed": trimmed(evaluators, d["pilot_disp"])}
 
     singles, t_single = {}, {}
     for name, mach in POINTS.items():
@@ -224,8 +226,24 @@ def summary(out):
                       "success": s["success"], "iterations": s["iterations"],
                       "evaluations": s["evaluations"], "gradients": s["gradients"]}
                   for n, s in singles.items()},
+        "designs": {label: {"pilot_disp": np.asarray(x).tolist(), "trimmed": t}
+                    for label, x, t in designs_table(out)},
         "times": out["times"],
     }
+
+
+def designs_table(out):
+    """(label, pilot displacements, trimmed figures at each Mach) of the designs shown."""
+    zero = np.zeros(out["param"].n_dv)
+    rows = [("baseline", zero, out["base"])]
+    for name in POINTS:
+        end = out["ends"][name]
+        rows.append((f"front end, least CD at {POINTS[name]:.2f}", end["pilot_disp"],
+                     end["trimmed"]))
+    for name in POINTS:
+        opt = out["singles"][name]
+        rows.append((f"SLSQP at {POINTS[name]:.2f} alone", opt["pilot_disp"], opt["trimmed"]))
+    return rows
 
 
 def write_json(data, path):
@@ -274,6 +292,13 @@ def main():
               f"({s[name]['CD_075']:.2f}, {s[name]['CD_080']:.2f}); front end "
               f"({f[0]:.2f}, {f[1]:.2f}), {f[0] - s[name]['CD_075']:+.2f} and "
               f"{f[1] - s[name]['CD_080']:+.2f} counts from it")
+    print("trimmed to CL = 0.5 at each Mach (counts: total = wave + viscous + induced; "
+          "area/baseline):")
+    base_area = out["base"]["m075"]["area"]
+    for label, _, t in designs_table(out):
+        cells = "  ".join(f"M{POINTS[n]:.2f} {t[n]['CD']:6.2f} = {t[n]['CDw']:5.2f} + "
+                          f"{t[n]['CDv']:6.2f} + {t[n]['CDi']:5.2f}" for n in POINTS)
+        print(f"  {label:30s} {cells}  area {t['m075']['area'] / base_area:.3f}")
     print(f"wrote {outdir / 'wing_two_mach.png'} and {outdir / 'wing_two_mach.json'}")
 
 
