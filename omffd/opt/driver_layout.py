@@ -9,7 +9,8 @@ units given to ``add_design_var``/``add_objective``/``add_constraint``).
 
 import numpy as np
 
-from omffd.opt.scaling import driver_affine_scaling
+from omffd.opt._openmdao import driver_metadata
+from omffd.opt.scaling import driver_affine_scaling, driver_scale, driver_unscale_design
 
 __all__ = ["DriverLayout"]
 
@@ -44,19 +45,20 @@ class DriverLayout:
 
     def __init__(self, driver, equality_tol=1e-4, max_objectives=1):
         msg = driver.msginfo
-        n_obj = len(driver._objs)
+        objs = driver_metadata(driver, "objective")
+        n_obj = len(objs)
         if not 1 <= n_obj <= max_objectives:
             want = "exactly one objective" if max_objectives == 1 else (
                 f"1 to {max_objectives} objectives")
             raise ValueError(f"{msg}: needs {want}, got {n_obj}.")
-        self.obj_names = list(driver._objs)
-        for name, meta in driver._objs.items():
+        self.obj_names = list(objs)
+        for name, meta in objs.items():
             if meta["size"] != 1:
                 raise ValueError(f"{msg}: objective '{name}' must be a scalar, got size "
                                  f"{meta['size']}.")
-        dvb = driver._autoscaler.get_bounds_scaling("design_var")
+        dvb = driver.autoscaler.get_bounds_scaling("design_var")
         lo, hi, self.slices, start = [], [], {}, 0
-        for name, meta in driver._designvars.items():
+        for name, meta in driver_metadata(driver, "design_var").items():
             size, b = int(meta["size"]), dvb[name]
             low = np.full(size, -np.inf) if b.lower is None else np.broadcast_to(b.lower, size)
             up = np.full(size, np.inf) if b.upper is None else np.broadcast_to(b.upper, size)
@@ -68,9 +70,10 @@ class DriverLayout:
             self.slices[name] = slice(start, start + size)
             start += size
         self.lower, self.upper = np.concatenate(lo), np.concatenate(hi)
-        cb = driver._autoscaler.get_bounds_scaling("constraint")
-        clo, chi, self.con_names = [], [], list(driver._cons)
-        for name, meta in driver._cons.items():
+        cb = driver.autoscaler.get_bounds_scaling("constraint")
+        cons = driver_metadata(driver, "constraint")
+        clo, chi, self.con_names = [], [], list(cons)
+        for name, meta in cons.items():
             size, b = int(meta["size"]), cb[name]
             if b.equals is not None:
                 eq = np.broadcast_to(b.equals, size)
@@ -84,6 +87,7 @@ class DriverLayout:
         self.con_lower = np.concatenate(clo) if clo else np.zeros(0)
         self.con_upper = np.concatenate(chi) if chi else np.zeros(0)
         self._affine = {kind: driver_affine_scaling(driver, kind) for kind in _KINDS}
+        self._driver = driver
 
     @property
     def n_var(self):
@@ -101,7 +105,13 @@ class DriverLayout:
         return self.con_lower.size
 
     def variable_names(self):
-        """Return the name of every scalar design variable, ``"x[1]"`` for arrays (list)."""
+        """Return the name of every scalar design variable.
+
+        Returns
+        -------
+        list of str
+            One name per column of the flat design vector, ``"x[1]"`` for array variables.
+        """
         return [f"{n}[{i}]" if sl.stop - sl.start > 1 else n
                 for n, sl in self.slices.items() for i in range(sl.stop - sl.start)]
 
@@ -118,8 +128,11 @@ class DriverLayout:
         Returns
         -------
         (..., n) ndarray
-            ``a * v + b`` entry by entry.
+            ``a * v + b`` entry by entry (the affine map of the driver's scaling); design
+            points by the driver's own unscaling, bit for bit the values the model gets.
         """
+        if kind == "design_var":
+            return driver_unscale_design(self._driver, v)
         a, b = self._affine[kind]
         return a * np.asarray(v, dtype=float) + b
 
@@ -136,7 +149,7 @@ class DriverLayout:
         Returns
         -------
         (..., n) ndarray
-            ``(v - b) / a`` entry by entry.
+            Scaled by the driver's autoscaler itself (:func:`~omffd.opt.scaling.driver_scale`),
+            bit for bit the values the driver sees for these model values.
         """
-        a, b = self._affine[kind]
-        return (np.asarray(v, dtype=float) - b) / a
+        return driver_scale(self._driver, kind, v)

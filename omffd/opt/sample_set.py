@@ -6,11 +6,19 @@ OpenMDAO recorder file (restart), or mapped from a coarser parameterization (hie
 levels). It also reads the driver cases of SQLite recorder files.
 """
 
+import os
+
 import numpy as np
 
+from omffd._messages import plain
 from omffd.opt.dominance import compromise_index, pareto_indices
 
 __all__ = ["SampleSet"]
+
+#: Start of the recorded message of an evaluation interrupted by an exception other than
+#: ``AnalysisError`` (e.g. ``KeyboardInterrupt``): the case holds no result, and a restart
+#: evaluates the point again.
+INTERRUPTED = "interrupted, no result"
 
 
 class SampleSet:
@@ -46,11 +54,11 @@ class SampleSet:
 
     def __init__(self, n_var, n_con, n_obj=1):
         if not isinstance(n_var, (int, np.integer)) or n_var < 1:
-            raise ValueError(f"`n_var` must be an integer >= 1, got {n_var!r}.")
+            raise ValueError(f"`n_var` must be an integer >= 1, got {plain(n_var)}.")
         if not isinstance(n_con, (int, np.integer)) or n_con < 0:
-            raise ValueError(f"`n_con` must be an integer >= 0, got {n_con!r}.")
+            raise ValueError(f"`n_con` must be an integer >= 0, got {plain(n_con)}.")
         if not isinstance(n_obj, (int, np.integer)) or n_obj < 1:
-            raise ValueError(f"`n_obj` must be an integer >= 1, got {n_obj!r}.")
+            raise ValueError(f"`n_obj` must be an integer >= 1, got {plain(n_obj)}.")
         self.n_var, self.n_con, self.n_obj = int(n_var), int(n_con), int(n_obj)
         self.x = np.zeros((0, self.n_var))
         self.f = np.zeros((0, self.n_obj))
@@ -206,23 +214,26 @@ class SampleSet:
         Returns
         -------
         list of tuple
-            ``(x, f, c, success)`` for every driver case, unscaled (driver units), flat
+            ``(x, f, c, success)`` for every driver case (except the interrupted ones, see
+            ``INTERRUPTED``), unscaled (driver units), flat
             (``f`` holds NaN for a missing objective, ``c`` is None if the case lacks a
             constraint).
         """
         import openmdao.api as om
 
-        if isinstance(paths, (str, bytes)) or hasattr(paths, "__fspath__"):
+        if isinstance(paths, (str, bytes, os.PathLike)):
             paths = [paths]
         out = []
         for path in paths:
             reader = om.CaseReader(str(path))
             for case in reader.get_cases("driver", recurse=False):
+                if str(case.msg or "").startswith(INTERRUPTED):
+                    continue
                 dvs = case.get_design_vars(scaled=False)
                 missing = [n for n in desvar_names if n not in dvs]
                 if missing:
-                    raise ValueError(f"`restart_from` file {path!r} has no design variable "
-                                     f"{missing[0]!r}; it was written by another problem.")
+                    raise ValueError(f"`restart_from` file {plain(path)} has no design variable "
+                                     f"{plain(missing[0])}; it was written by another problem.")
                 x = np.concatenate([np.ravel(dvs[n]) for n in desvar_names])
                 objs = case.get_objectives(scaled=False)
                 f = np.array([np.ravel(objs[n])[0] if n in objs else np.nan

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
+from omffd._messages import plain
+
 __all__ = ["SobolIndices", "sobol_indices"]
 
 
@@ -38,11 +40,23 @@ class SobolIndices:
     names: tuple
 
     def ranking(self):
-        """Return the variable indices sorted from the most to the least significant (total)."""
+        """Return the variable indices from the most to the least significant.
+
+        Returns
+        -------
+        (n_var,) ndarray of int
+            Sorted by decreasing total index.
+        """
         return np.argsort(-self.total, kind="stable")
 
     def table(self):
-        """Return a plain-text table of the indices, one variable a line."""
+        """Return a plain-text table of the indices.
+
+        Returns
+        -------
+        str
+            A header line, then one line per variable (most significant first).
+        """
         lines = [f"{'variable':>12s} {'S_i':>8s} {'ST_i':>8s}"]
         for i in self.ranking():
             lines.append(f"{self.names[i]:>12s} {self.first[i]:8.4f} {self.total[i]:8.4f}")
@@ -81,7 +95,7 @@ def sobol_indices(func, lower, upper, n_base=1024, seed=None, names=None):
     if lower.ndim != 1 or lower.shape != upper.shape:
         raise ValueError("`lower` and `upper` must be 1-D arrays of the same length.")
     if not isinstance(n_base, (int, np.integer)) or n_base < 8:
-        raise ValueError(f"`n_base` must be an integer >= 8, got {n_base!r}.")
+        raise ValueError(f"`n_base` must be an integer >= 8, got {plain(n_base)}.")
     d = lower.size
     names = tuple(f"x{i}" for i in range(d)) if names is None else tuple(names)
     if len(names) != d:

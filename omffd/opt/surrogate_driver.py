@@ -10,9 +10,11 @@ it goes through the driver's recorders with a success flag. Evaluations that rai
 excluded from the models, and a ball around them is excluded from the infill search.
 
 Restart: ``restart_from`` names the recorder file(s) of earlier runs of the same problem; their
-driver cases are read back and never re-evaluated, and the run records into its own recorder
-file. OpenMDAO truncates a recorder file when a new problem opens it, so the recorder of the
-restarted run must be a *different* file -- the driver refuses to run otherwise.
+driver cases are read back and never re-evaluated, the run replays the earlier one (with the
+same seed and options it proposes, fits and records exactly what an uninterrupted run would)
+and records into its own recorder file. OpenMDAO truncates a recorder file when a new problem
+opens it, so the recorder of the restarted run must be a *different* file -- the driver refuses
+to run otherwise.
 
 At the end the model is left at the best design (option ``final_state``): the inputs and
 outputs copied when it was evaluated are put back, so ``prob.get_val(...)`` gives the optimum
@@ -28,6 +30,8 @@ from openmdao.core.analysis_error import AnalysisError
 from openmdao.core.driver import Driver, RecordingDebugging
 from openmdao.utils.record_util import create_local_meta
 
+from omffd._messages import plain
+from omffd.opt._openmdao import recorder_paths
 from omffd.opt.driver_layout import DriverLayout
 from omffd.opt.driver_options import declare_driver_options
 from omffd.opt.hypervolume_indicator import hypervolume
@@ -36,9 +40,9 @@ from omffd.opt.initial_samples import add_prior_samples, add_restart_samples, in
 from omffd.opt.model_state import ModelState
 from omffd.opt.parallel_evaluation import ParallelEvaluation
 from omffd.opt.progress_bar import ProgressBar
+from omffd.opt.restart_pool import RestartPool
 from omffd.opt.result import SurrogateResult
-from omffd.opt.sample_set import SampleSet
-from omffd.opt.sobol import sobol_indices
+from omffd.opt.sample_set import INTERRUPTED, SampleSet
 
 __all__ = ["SurrogateDriver"]
 
@@ -101,6 +105,9 @@ class SurrogateDriver(ParallelEvaluation, Driver):
                 ok, msg = True, ""
             except AnalysisError:
                 ok, msg = False, traceback.format_exc()
+            except BaseException as exc:  # KeyboardInterrupt, ...: recorded as no result
+                self._case_meta = {"success": 0, "msg": f"{INTERRUPTED} ({type(exc).__name__})"}
+                raise
             f, c = np.full(lay.n_obj, np.nan), np.full(lay.n_con, np.nan)
             if ok:
                 objs = self.get_objective_values()
@@ -196,15 +203,17 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         self._states = {}  # sample index -> ModelState, for final_state="restore"
         if opts["prior_samples"] is not None:
             add_prior_samples(self._samples, lay, opts["prior_samples"], self.msginfo)
+        restarted = SampleSet(lay.n_var, lay.n_con, lay.n_obj)
         if opts["restart_from"] is not None:
-            own = [getattr(r, "_filepath", "") or "" for r in self._rec_mgr]
-            add_restart_samples(self._samples, lay, opts["restart_from"], own, self.msginfo)
-        n_run = len(self._samples)
-        self._bar = ProgressBar(opts["max_evaluations"], initial=self._budget_used(),
+            add_restart_samples(restarted, lay, opts["restart_from"], recorder_paths(self),
+                                self.msginfo)
+        self._pool = RestartPool(restarted)
+        self._bar = ProgressBar(opts["max_evaluations"], initial=len(restarted),
                                 label=self._label(), mode=opts["progress"])
         with self._bar:
             history, front, converged, sur = self._iterate()
-        res = self._make_result(history, front, converged, len(self._samples) - n_run, sur)
+        n_evaluated = int(np.sum(self._samples.source == "evaluated"))
+        res = self._make_result(history, front, converged, n_evaluated, sur)
         self.optimization_result = res
         self._message = res.message
         if res.failed:
@@ -212,7 +221,13 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         return res.failed
 
     def get_exit_status(self):
-        """Return ``"SUCCESS"``, or ``"FAIL: "`` followed by the reason (str)."""
+        """Return the outcome of the last run.
+
+        Returns
+        -------
+        str
+            ``"SUCCESS"``, or ``"FAIL: "`` followed by the reason.
+        """
         if self.result.success:
             return "SUCCESS"
         return f"FAIL: {getattr(self, '_message', '') or 'the driver has not run'}"
@@ -225,7 +240,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         if lay.n_obj == 1 or ref.size != lay.n_obj or not np.all(np.isfinite(ref)):
             raise ValueError(f"{self.msginfo}: `ref_point` must hold one finite value per "
                              f"objective ({lay.n_obj}) of a run with 2 or 3 objectives, got "
-                             f"{self.options['ref_point']!r}.")
+                             f"{plain(self.options['ref_point'])}.")
         return lay.to_scaled("objective", ref)
 
     def _initial_ref(self):
@@ -240,13 +255,19 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         """Run the initial design and the infill cycles; return what the result needs."""
         opts, lay = self.options, self._lay
         tol = 1e-9 * (lay.upper - lay.lower)
+        self._tol = tol
         doe = initial_design(lay, opts, self.msginfo)
-        # a restart skips the design points it already has; without a seed the design is not
-        # reproducible, so it only tops the restarted samples up to the design size
-        n_doe = max(0, doe.shape[0] - int(np.sum(self._samples.source == "restart")))
-        todo = doe[~self._samples.contains(doe, tol)]
-        self._evaluate_batch(
-            todo[: max(0, min(n_doe, opts["max_evaluations"] - self._budget_used()))], 0)
+        left = max(0, opts["max_evaluations"] - self._budget_used())
+        match, pool = self._pool.match(doe, tol), self._pool
+        if np.any(match < 0) and len(pool) > np.sum(match >= 0):
+            # the earlier run drew another design (no seed): keep all its samples and only
+            # top them up to the design size
+            n_doe = max(0, doe.shape[0] - pool.n_total)
+            self._flush_pool()
+            todo = doe[~self._samples.contains(doe, tol)]
+            self._evaluate_batch(todo[: min(n_doe, left)], 0)
+        else:
+            self._run_batch(doe[:left], 0)
         history, front, converged, n_conv, cycle, sur = [], None, False, 0, 0, None
         seed = 0 if opts["seed"] is None else opts["seed"]
         infill = InfillCycle(lay, opts)
@@ -260,7 +281,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if s.success.sum() < 3:
                 pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
                     lay.upper - lay.lower)
-                self._evaluate_batch(pts[: opts["max_evaluations"] - self._budget_used()], cycle)
+                self._run_batch(pts[: opts["max_evaluations"] - self._budget_used()], cycle)
                 continue
             if lay.n_obj > 1 and self._ref is None:
                 self._ref = self._initial_ref()
@@ -269,7 +290,7 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if batch.shape[0] == 0:
                 _logger.info("%s: no new infill point found; stopping", self.msginfo)
                 break
-            self._evaluate_batch(batch, cycle)
+            self._run_batch(batch, cycle)
             history.append(self._log_cycle(cycle, front, time.perf_counter() - t0))
             # converged: the largest EI (EHVI) is small against the range (volume) sampled
             ok_f = s.f[s.success]
@@ -278,7 +299,29 @@ class SurrogateDriver(ParallelEvaluation, Driver):
             if n_conv >= opts["n_converged"]:
                 converged = True
                 break
+        self._flush_pool()  # restarted samples the replay did not reach stay in the result
         return history, front, converged, sur
+
+    def _run_batch(self, points, cycle):
+        """Add the scaled `points` as samples: from the restart pool if there, else evaluated.
+
+        A restarted run replays the earlier one (see :class:`RestartPool`): a point proposed
+        again is taken from the pool with the proposed coordinates, so the replay stays exact.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, self._lay.n_var)
+        for step in self._pool.plan(points, self._tol):
+            if step[0] == "take":
+                f, c, ok = self._pool.take(step[2])
+                self._samples.add(points[step[1]], f, c, ok, "restart", cycle)
+            elif step[0] == "flush":
+                self._flush_pool()
+            else:
+                self._evaluate_batch(points[step[1]], cycle)
+
+    def _flush_pool(self):
+        """Add every restarted sample the replay has not asked for (recorder order)."""
+        for x, f, c, ok in self._pool.take_rest():
+            self._samples.add(x, f, c, ok, "restart", -1)
 
     def _log_cycle(self, cycle, front, elapsed):
         opts, n = self.options, self._budget_used()
@@ -300,46 +343,20 @@ class SurrogateDriver(ParallelEvaluation, Driver):
     # ------------------------------------------------------------------ outcome
     def _sobol(self, sur):
         """Sobol indices of each objective model (of the last cycle; fitted if none ran)."""
-        s, opts, lay = self._samples, self.options, self._lay
-        if not opts["sobol_samples"] or s.success.sum() < 3:
-            return None
-        if sur is None:
-            sur = InfillCycle(lay, opts).new_surrogate().fit(s.x[s.success], s.f[s.success])
-        out = []
-        for j, name in enumerate(lay.obj_names):
-            sob = sobol_indices(lambda x, j=j: sur.predict(x)[0][:, j], lay.lower, lay.upper,
-                                n_base=opts["sobol_samples"], seed=opts["seed"],
-                                names=lay.variable_names())
+        sobol = InfillCycle(self._lay, self.options).significance(self._samples, sur)
+        for name, sob in zip(self._lay.obj_names, sobol or []):
             _logger.info("%s significance of the design variables for %s (Sobol):\n%s",
                          self._label(), name, sob.table())
-            out.append(sob)
-        return out[0] if lay.n_obj == 1 else out
+        return sobol[0] if sobol and self._lay.n_obj == 1 else sobol
 
     def _make_result(self, history, front, converged, n_evaluations, sur):
-        s, opts, lay = self._samples, self.options, self._lay
         sobol = self._sobol(sur)
         failed, message = self._outcome()
         message = f"{message} {self._finish_state()}"
-        one = lay.n_obj == 1
-        f_model = lay.to_model("objective", s.f)
-        empty = np.zeros((0, lay.n_var))
-        return SurrogateResult(
-            x=s.x.copy(), f=s.f[:, 0].copy() if one else s.f.copy(), c=s.c.copy(),
-            x_model=lay.to_model("design_var", s.x),
-            f_model=f_model[:, 0] if one else f_model,
-            c_model=lay.to_model("constraint", s.c),
-            violation=self._violation(), success=s.success.copy(),
-            source=s.source.copy(), cycle=s.cycle.copy(),
-            front_x=empty if front is None else front.front_x,
-            front_mean=(np.zeros((0,) if one else (0, lay.n_obj)) if front is None
-                        else front.front_mean),
-            front_ei=np.zeros(0) if front is None else front.front_ei,
-            desvar_slices=dict(lay.slices), history=history, sobol=sobol,
-            converged=converged, n_evaluations=n_evaluations,
-            feasibility_tol=opts["feasibility_tol"], failed=failed, message=message,
-            objective_names=list(lay.obj_names),
-            ref_point=None if self._ref is None else self._ref.copy(),
-            ref_point_model=None if self._ref is None else lay.to_model("objective", self._ref))
+        return SurrogateResult.from_samples(
+            self._samples, self._lay, front, self._ref, violation=self._violation(),
+            history=history, sobol=sobol, converged=converged, n_evaluations=n_evaluations,
+            feasibility_tol=self.options["feasibility_tol"], failed=failed, message=message)
 
     def _outcome(self):
         """Return ``(failed, message)`` of the run."""
