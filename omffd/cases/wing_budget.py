@@ -32,7 +32,11 @@ class WingBudget:
         Iterations of the SLSQP reference (0 skips it).
     fine_surrogate : {"KRG", "KPLS"}
         Kriging model of the fine level (KPLS: 4 partial-least-squares components, far
-        cheaper to fit at 17 variables).
+        cheaper to fit at 17 variables). The predefined budgets use ``KPLS``: the coarse
+        samples the fine level starts from all lie in the 9-dimensional subspace of the
+        coarse parameterization, so ordinary kriging's own length scales along the 8 new
+        directions are not determined by them, while KPLS ties every direction's length
+        scale to a few components fitted on all the data (``docs/wing.rst``).
 
     Examples
     --------
@@ -76,11 +80,11 @@ class WingBudget:
         ----------
         name : {"quick", "default", "paper"}
             ``paper``: the seed paper's counts (81 LHS + 80 coarse infill + 80 fine infill)
-            with full effort (kriging ``KRG`` at both levels, 2 multistarts, NSGA-II 100 x
-            100, SLSQP up to 200 iterations); ``default``: the same counts with less effort
-            per cycle (one multistart, NSGA-II 60 x 50, ``KPLS`` at the 17-variable level,
-            SLSQP up to 100 iterations), so that the run ends within 15 minutes on two
-            cores; ``quick``: a smoke run of well under a minute.
+            with full effort (2 multistarts, NSGA-II 100 x 100, SLSQP up to 200
+            iterations; ``KRG`` at the 9-variable level, ``KPLS`` at the 17-variable one);
+            ``default``: the same counts and models with less effort per cycle (one
+            multistart, NSGA-II 60 x 50, SLSQP up to 100 iterations), so that the run ends
+            within 15 minutes on two cores; ``quick``: a smoke run of well under a minute.
 
         Returns
         -------
@@ -113,5 +117,6 @@ BUDGETS = {
     "default": WingBudget("default", n_initial=81, coarse_infill=80, fine_infill=80,
                           batch_size=4, n_start=1, infill_pop_size=60, infill_generations=50,
                           sobol_samples=256, reference_maxiter=100, fine_surrogate="KPLS"),
-    "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80),
+    "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80,
+                        fine_surrogate="KPLS"),
 }
