@@ -25,6 +25,7 @@ __all__, __getattr__, __dir__ = lazy_namespace(__name__, {
     "Lattice": "omffd.lattice.lattice",
     "RBFSpace": "omffd.rbf.space",
     "Space": "omffd.space",
-}, submodules=("aero", "basis", "cases", "data", "embedding", "geometry", "io", "lattice",
-               "manipulation", "mesh", "mphys", "om", "opt", "rbf", "space"))
+}, submodules=("aero", "basis", "cases", "cli", "data", "embedding", "geometry", "io",
+               "lattice", "manipulation", "mesh", "mphys", "om", "opt", "parallel", "rbf",
+               "space"))
 __all__ = __all__ + ["__version__"]

@@ -54,6 +54,15 @@ def test_subpackages_and_their_names_are_attributes_after_import_omffd():
                            "RBFSpace", "BSplineBasis"]
 
 
+def test_every_top_level_subpackage_and_module_is_an_attribute_of_omffd():
+    import omffd
+
+    on_disk = {m.name for m in pkgutil.iter_modules(omffd.__path__) if not m.name.startswith("_")}
+    assert on_disk <= set(dir(omffd))
+    for name in on_disk:
+        assert getattr(omffd, name).__name__ == f"omffd.{name}"
+
+
 def test_from_imports_of_every_subpackage():
     run("from omffd.lattice import Lattice, Damping, Embedding\n"
         "from omffd.manipulation import DirectManipulation, CorotationalManipulation\n"
