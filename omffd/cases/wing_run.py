@@ -25,7 +25,8 @@ Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations)
   quick    12 +  4 +  4, SLSQP   4  (under a minute; what the test suite runs)
   default  81 + 80 + 80, SLSQP 100  (the paper's counts, lighter kriging and infill
                                      searches: within 15 minutes on two cores)
-  paper    81 + 80 + 80, SLSQP 200  (the paper's counts, full effort: about an hour)
+  paper    81 + 80 + 80, SLSQP 200  (the paper's counts, full effort: about 8 minutes on
+                                     two cores)
 """
 
 _EPILOG = """\
