@@ -13,6 +13,7 @@ __all__ = ["Embedding"]
 _GATHER_CHUNK = 131072  # points per gather in the few-points-per-cell products
 _LEAD_ENTRIES = 1 << 17  # entries of one piece's lead product (1 MB: stays in cache)
 _SERIAL_NNZ = 1 << 19  # CSR products below this many entries run on one thread
+_BALANCED_NNZ = 1 << 22  # above this many entries, two row blocks a thread balance the load
 _DENSE_CELL = 128  # above this many control points a cell, the factored products are faster
 
 
@@ -188,7 +189,9 @@ class Embedding(BaseEmbedding):
         if csr.nnz < _SERIAL_NNZ or workers() < 2:
             bounds = np.array([0, csr.shape[0]])
         else:
-            nblk = 2 * workers()  # a few more blocks than threads balance a busy machine
+            # a few more blocks than threads balance a busy machine; below _BALANCED_NNZ the
+            # cost of a block (its dispatch, its part of the reverse sum) outweighs that
+            nblk = workers() * (2 if csr.nnz >= _BALANCED_NNZ else 1)
             cuts = np.searchsorted(csr.indptr, np.linspace(0, csr.nnz, nblk + 1)[1:-1])
             bounds = np.unique(np.r_[0, cuts, csr.shape[0]])
         out = []
@@ -325,7 +328,10 @@ class Embedding(BaseEmbedding):
             parts[j] = blk_t @ v[r0:r1]
 
         parallel(block, range(len(blocks)), blas=False)
-        return np.sum(parts, axis=0)
+        out = parts[0]
+        for part in parts[1:]:
+            out += part
+        return out
 
     # ------------------------------------------------------------------ gradients
     def blending_gradient(self, physical=True):
