@@ -8,10 +8,10 @@ import csv
 import io
 import json
 import os
-import tempfile
 
 import numpy as np
 
+from omffd.io.atomic_file import AtomicFile
 from omffd.io.meshio_io import write_mesh
 
 __all__ = ["table_rows", "table_markdown", "write_report"]
@@ -39,16 +39,13 @@ _STYLES = {"baseline": ("-", 1.2), "coarse": ("--", 2.4), "fine": ("-", 1.2),
 
 
 def _atomic(path, write, mode="w"):
-    """Write through ``write(file)`` into a temporary file, then replace ``path``."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(path)}.")
-    try:
-        with os.fdopen(fd, mode) as f:
-            write(f)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    """Write through ``write(file)`` into a temporary file, then replace ``path``.
+
+    :class:`~omffd.io.atomic_file.AtomicFile`: a new file gets the usual mode (umask), a
+    replaced one keeps its own.
+    """
+    with AtomicFile(path) as tmp, open(tmp, mode) as f:
+        write(f)
 
 
 def _evaluations(result):

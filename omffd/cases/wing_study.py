@@ -33,6 +33,7 @@ from omffd.aero.wing_model import WingModel
 from omffd.aero.wing_parameterization import ALPHA_BOUNDS, WingParameterization
 from omffd.cases.wing_budget import WingBudget
 from omffd.cases.wing_evaluator import WingEvaluator
+from omffd.io.atomic_file import AtomicFile
 from omffd.opt.hierarchical import HierarchicalOptimization
 from omffd.opt.surrogate_driver import SurrogateDriver
 
@@ -141,11 +142,8 @@ class WingStudy:
                 "recorders": {"coarse": [], "fine": []}, "complete": False}
 
     def _save_manifest(self):
-        path = self._path(MANIFEST)
-        tmp = path + ".tmp"
-        with open(tmp, "w") as f:
+        with AtomicFile(self._path(MANIFEST)) as tmp, open(tmp, "w") as f:
             json.dump(self.manifest, f, indent=2)
-        os.replace(tmp, path)
 
     def _new_recorder(self, level):
         files = self.manifest["recorders"][level]

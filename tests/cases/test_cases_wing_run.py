@@ -1,5 +1,7 @@
 import csv
 import json
+import os
+import stat
 
 import numpy as np
 import pytest
@@ -39,6 +41,11 @@ def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_pat
                  "reference.sql", "surfaces/baseline.vtu", "surfaces/coarse.vtu",
                  "surfaces/fine.vtu", "surfaces/gradient.vtu"):
         assert (out / name).is_file(), name
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ("table3.md", "table3.csv", "summary.json", "run.json", "fig21_history.png",
+                 "surfaces/fine.vtu"):  # new files get the usual mode, not mkstemp's 0600
+        assert stat.S_IMODE((out / name).stat().st_mode) == 0o666 & ~umask, name
     rows = _table(out / "table3.csv")
     names = [r["design"].split()[0] for r in rows]
     assert names == ["DLR-F4", "Coarser", "Finer", "Gradient-based"]
