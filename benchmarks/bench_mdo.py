@@ -141,7 +141,7 @@ def main():
     fwd = float((geo.jvp("mesh", dv) @ w).sum())
     rev = sum(float(grads[k] @ dv[k]) for k in dv)
 
-    prob = om.Problem()
+    prob = om.Problem(reports=False)  # no reports folder in the current directory
     comp = prob.model.add_subsystem("geo", GeometryComp(geometry=geo))
     prob.model.add_subsystem("f", WeightedSum(n=args.n, w=w))
     prob.model.connect("geo.mesh", "f.x")

@@ -85,7 +85,7 @@ def main():
     del pts  # the embedding holds its own copy of the coordinates
     out["peak_mb_after_full_mode"] = _peak_mb()
 
-    prob = om.Problem()
+    prob = om.Problem(reports=False)  # no reports folder in the current directory
     prob.model.add_subsystem("ffd", FFDGroup(space=lat, manipulation=dm, points={"mesh": emb}),
                              promotes=["*"])
     prob.model.add_subsystem("obj", WeightedZSumComp(weights=weights), promotes=["*"])

@@ -7,6 +7,7 @@ the subpackages listed here.
 
 import ast
 import importlib
+import importlib.util
 import inspect
 import pkgutil
 import textwrap
@@ -15,9 +16,12 @@ import pytest
 
 validate = pytest.importorskip("numpydoc.validate").validate
 
+_NO_OAS = importlib.util.find_spec("openaerostruct") is None
 PACKAGES = ["omffd.cases", "omffd.geometry", "omffd.mphys", "omffd.io", "omffd.basis",
             "omffd.mesh", "omffd.lattice", "omffd.manipulation", "omffd.rbf", "omffd.om",
-            "omffd.parallel", "omffd.embedding", "omffd.space"]
+            "omffd.parallel", "omffd.embedding", "omffd.space", "omffd.opt",
+            pytest.param("omffd.aero", marks=pytest.mark.skipif(
+                _NO_OAS, reason="omffd.aero's model modules need OpenAeroStruct"))]
 CODES = {"PR01", "PR02", "RT01"}
 
 
