@@ -42,6 +42,7 @@ from omffd.aero import (  # noqa: E402
 )
 from omffd.aero.wing_parameterization import ALPHA_BOUNDS  # noqa: E402
 from omffd.cases.wing_evaluator import WingEvaluator  # noqa: E402
+from omffd.io.atomic_file import AtomicFile  # noqa: E402
 from omffd.opt import SurrogateDriver, hypervolume  # noqa: E402
 
 POINTS = {"m075": 0.75, "m080": 0.80}
@@ -200,7 +201,8 @@ def plot(out, path):
     ax.legend(fontsize=7)
     ax.set_title("Planforms of the front's ends")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with AtomicFile(path, suffix=".png") as tmp:  # a finished figure or none
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -247,10 +249,9 @@ def designs_table(out):
 
 
 def write_json(data, path):
-    """Write atomically (a temporary file renamed)."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2))
-    os.replace(tmp, path)
+    """Write atomically (:class:`~omffd.io.atomic_file.AtomicFile`)."""
+    with AtomicFile(path) as tmp, open(tmp, "w") as f:
+        f.write(json.dumps(data, indent=2))
 
 
 def main():

@@ -46,7 +46,7 @@ def _check_points(points):
                              f"with a letter, and not 'ffd' or 'vlm'; got {plain(name)}")
         if isinstance(mach, bool) or not isinstance(mach, (int, float, np.floating)) \
                 or not 0.0 < float(mach) < 1.0:
-            raise ValueError(f"points[{name!r}]: the Mach number must be a number in (0, 1), "
+            raise ValueError(f"points[{str(name)!r}]: the Mach number must be a number in (0, 1), "
                              f"got {plain(mach)}")
 
 

@@ -66,8 +66,6 @@ class HierarchicalResult:
         For several objectives, the best design is the compromise of the Pareto set over every
         level (:attr:`best_index`).
         """
-        if self.n_obj == 1:
-            return int(np.argmin([r.best_f for r in self.levels]))
         i = self.best_index
         return None if i is None else int(self.sample_level[i])
 
@@ -78,8 +76,6 @@ class HierarchicalResult:
         A float for one objective (``inf`` if nothing is feasible), an (n_obj,) array -- the
         compromise of the front -- for several, as ``SurrogateResult.best_f``.
         """
-        if self.n_obj == 1:
-            return float(min(r.best_f for r in self.levels))
         return self.front.best_f
 
     @property

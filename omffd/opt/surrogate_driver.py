@@ -257,17 +257,16 @@ class SurrogateDriver(ParallelEvaluation, Driver):
         tol = 1e-9 * (lay.upper - lay.lower)
         self._tol = tol
         doe = initial_design(lay, opts, self.msginfo)
-        left = max(0, opts["max_evaluations"] - self._budget_used())
         match, pool = self._pool.match(doe, tol), self._pool
         if np.any(match < 0) and len(pool) > np.sum(match >= 0):
-            # the earlier run drew another design (no seed): keep all its samples and only
-            # top them up to the design size
+            # another design than the earlier run's (no seed): keep its samples, top them up
             n_doe = max(0, doe.shape[0] - pool.n_total)
             self._flush_pool()
+            left = max(0, opts["max_evaluations"] - self._budget_used())
             todo = doe[~self._samples.contains(doe, tol)]
             self._evaluate_batch(todo[: min(n_doe, left)], 0)
         else:
-            self._run_batch(doe[:left], 0)
+            self._run_batch(doe[:max(0, opts["max_evaluations"] - self._budget_used())], 0)
         history, front, converged, n_conv, cycle, sur = [], None, False, 0, 0, None
         seed = 0 if opts["seed"] is None else opts["seed"]
         infill = InfillCycle(lay, opts)

@@ -25,3 +25,11 @@ def test_error_messages_write_plain_numbers(wing, call, match):
     with pytest.raises(ValueError, match=match) as info:
         call(wing)
     assert "array(" not in str(info.value) and "np." not in str(info.value)
+
+
+def test_flight_point_names_given_as_numpy_strings_read_plainly():
+    from omffd.aero.wing_multipoint_model import _check_points
+
+    with pytest.raises(ValueError, match=r"^points\['m075'\]: the Mach number") as err:
+        _check_points({np.str_("m075"): 1.5})
+    assert "np." not in str(err.value)

@@ -3,7 +3,7 @@ import openmdao.api as om
 import pytest
 
 from omffd.opt.analytic_comp import AnalyticComp
-from omffd.opt.dominance import pareto_indices
+from omffd.opt.dominance import compromise_index, pareto_indices
 from omffd.opt.hierarchical import (
     HierarchicalOptimization,
     pilot_point_mapping,
@@ -67,7 +67,8 @@ def test_two_level_run_reuses_every_coarse_sample_and_reaches_a_lower_optimum():
     assert level.tolist() == [0] * 28 + [1] * 16
     assert best[-1] == pytest.approx(f.best_f)
     assert best[27] == pytest.approx(c.best_f)
-    assert res.best_level == 1
+    assert res.best_level == 1 == int(np.argmin(f.f) >= 28)
+    assert res.best_f == np.min(f.f)
     assert c.sobol is not None and f.sobol is not None
 
 
@@ -302,6 +303,8 @@ def test_two_level_two_objective_run_maps_every_sample_and_gives_the_front_of_al
                                               rel=1e-12)
     assert hv[-1] == res.hypervolume()
     assert hv[n_c - 1] == pytest.approx(c.hypervolume() * 2.0, rel=1e-12)
-    # best: the compromise of the whole front, and the level that evaluated it
-    np.testing.assert_array_equal(res.best_f, f.best_f)
-    assert res.best_level == res.sample_level[res.best_index]
+    # best: the compromise of the whole front (in the fine level's scaling), and the level
+    # that evaluated it
+    k = expect[compromise_index(every[expect] * [2.0, 1.0])]
+    np.testing.assert_allclose(res.best_f, every[k] * [2.0, 1.0], rtol=1e-14)
+    assert res.best_level == int(k >= n_c)

@@ -136,6 +136,16 @@ def test_restart_with_other_options_keeps_every_restarted_sample(tmp_path):
     np.testing.assert_array_equal(res.x_model[:12], first.x_model)
 
 
+def test_restart_without_a_seed_counts_the_restarted_samples_in_the_budget(tmp_path):
+    # the restart draws another initial design (no seed), so it only tops the samples up:
+    # the 6 restarted samples already spend the budget of 6, nothing more is evaluated
+    first, _ = _run(tmp_path / "a.sql", n_initial=10, max_evaluations=6, seed=None)
+    assert first.n_evaluations == 6
+    res, comp = _run(tmp_path / "b.sql", restart=str(tmp_path / "a.sql"), n_initial=10,
+                     max_evaluations=6, seed=None)
+    assert comp.n_runs == 0 and list(res.source) == ["restart"] * 6
+
+
 def test_restart_pool_matches_each_sample_once_and_refuses_taking_it_twice():
     s = SampleSet(2, 0, 2)
     for x in ([0.0, 0.0], [1.0, 1.0], [1.0, 1.0]):

@@ -6,7 +6,7 @@ import pytest
 from openmdao.core.analysis_error import AnalysisError
 
 from omffd.opt.analytic_problems import bnh
-from omffd.opt.dominance import non_dominated
+from omffd.opt.dominance import compromise_index, non_dominated
 from omffd.opt.hierarchical import HierarchicalOptimization
 from omffd.opt.hypervolume_indicator import hypervolume
 from omffd.opt.surrogate_driver import SurrogateDriver
@@ -183,9 +183,10 @@ def test_hierarchical_levels_map_every_objective_and_share_the_reference_point()
     assert np.all(np.diff(hv) >= 0)
     assert hv[-1] == pytest.approx(fine.hypervolume(coarse.ref_point), rel=1e-14)
     # the front, compromise and hypervolume of the whole run are the fine level's
-    np.testing.assert_array_equal(res.pareto_f, fine.pareto_f)
-    np.testing.assert_array_equal(res.best_f, fine.best_f)
-    assert res.best_level == res.sample_level[fine.best_index]
+    np.testing.assert_array_equal(res.pareto_f, fine.f[fine.pareto_index])
+    k = fine.pareto_index[compromise_index(fine.f[fine.pareto_index])]
+    np.testing.assert_array_equal(res.best_f, fine.f[k])
+    assert res.best_level == int(k >= 14)
     assert res.hypervolume() == hv[-1]
 
 
