@@ -26,7 +26,8 @@ from omffd.aero.wing_parameterization import WingParameterization
 from omffd.manipulation.constraints.volume import VolumeConstraint
 from omffd.om.ffd_group import FFDGroup
 
-__all__ = ["WingModel", "aero_surface", "declare_aero_options", "import_openaerostruct"]
+__all__ = ["WingModel", "add_wing_geometry", "aero_surface", "declare_aero_options",
+           "import_openaerostruct"]
 
 #: Flight condition of the seed paper's Sec. V.A (Mach, Reynolds number on the reference
 #: chord); speed and density only scale the dimensional forces.
@@ -75,6 +76,39 @@ def declare_aero_options(opt):
                 desc="Laminar fraction of the chord (OpenAeroStruct's k_lam)")
     opt.declare("c_max_t", default=0.303, types=float, lower=0.0, upper=1.0,
                 desc="Chordwise position of the maximum thickness (form factor)")
+
+
+def add_wing_geometry(group, parameterization):
+    """Add the deformed wing to ``group``: ``ffd`` (pilots to surface, volume) and ``vlm``.
+
+    The subsystems :class:`WingModel` and
+    :class:`~omffd.aero.wing_multipoint_model.WingMultiPointModel` share: the volume-held
+    FFD of the thick surface (``pilot_disp`` in, ``volume_ratio`` out, both promoted) and
+    its camber mesh and thickness-to-chord ratios (``vlm.mesh``, ``vlm.t_over_c``).
+
+    Parameters
+    ----------
+    group : openmdao.api.Group
+        The group being set up.
+    parameterization : WingParameterization
+        Pilot points, lattice and manipulation.
+
+    Returns
+    -------
+    VLMSurfaceMap
+        The map from the thick surface to the camber mesh.
+    """
+    geo = parameterization.geometry
+    vmap = VLMSurfaceMap(geo.n_chord, geo.n_span, geo.n_vlm_chord)
+    volume = VolumeConstraint(geo.points, geo.triangles)
+    group.add_subsystem("ffd", FFDGroup(
+        space=parameterization.lattice, manipulation=parameterization.manipulation,
+        dv_mask=parameterization.dv_mask, points={"surface": geo.points},
+        geometry={"volume_ratio": volume}, normalize_geometry=True, units="m"),
+        promotes=["pilot_disp", "volume_ratio"])
+    group.add_subsystem("vlm", VLMMeshComp(surface_map=vmap, points=geo.points))
+    group.connect("ffd.surface", "vlm.surface")
+    return vmap
 
 
 def aero_surface(opt, mesh):
@@ -136,13 +170,7 @@ class WingModel(om.Group):
         opt = self.options
         param = opt["parameterization"]
         geo = param.geometry
-        vmap = VLMSurfaceMap(geo.n_chord, geo.n_span, geo.n_vlm_chord)
-        volume = VolumeConstraint(geo.points, geo.triangles)
-        self.add_subsystem("ffd", FFDGroup(
-            space=param.lattice, manipulation=param.manipulation, dv_mask=param.dv_mask,
-            points={"surface": geo.points}, geometry={"volume_ratio": volume},
-            normalize_geometry=True, units="m"), promotes=["pilot_disp", "volume_ratio"])
-        self.add_subsystem("vlm", VLMMeshComp(surface_map=vmap, points=geo.points))
+        vmap = add_wing_geometry(self, param)
         self.add_subsystem("aero", AeroPoint(surfaces=[aero_surface(opt, vmap.mesh(geo.points))],
                                              user_specified_Sref=True,
                                              compressible=opt["compressible"]),
@@ -152,7 +180,6 @@ class WingModel(om.Group):
                            promotes_inputs=["S_ref_total"],
                            promotes_outputs=["CL", "CD", "CD_counts", "CDi_counts",
                                              "CDv_counts", "CDw_counts"])
-        self.connect("ffd.surface", "vlm.surface")
         self.connect("vlm.mesh", ["aero.wing.def_mesh", "aero.aero_states.wing_def_mesh"])
         self.connect("vlm.t_over_c", "aero.wing_perf.t_over_c")
         self.connect("aero.wing.S_ref", "coefficients.S_ref")

@@ -16,17 +16,14 @@ import openmdao.api as om
 
 from omffd._messages import plain
 from omffd.aero.reference_coefficients_comp import ReferenceCoefficientsComp
-from omffd.aero.vlm_mesh_comp import VLMMeshComp
-from omffd.aero.vlm_surface_map import VLMSurfaceMap
 from omffd.aero.wing_model import (
     FLIGHT,
+    add_wing_geometry,
     aero_surface,
     declare_aero_options,
     import_openaerostruct,
 )
 from omffd.aero.wing_parameterization import WingParameterization
-from omffd.manipulation.constraints.volume import VolumeConstraint
-from omffd.om.ffd_group import FFDGroup
 
 __all__ = ["WingMultiPointModel"]
 
@@ -96,14 +93,7 @@ class WingMultiPointModel(om.Group):
         opt = self.options
         param = opt["parameterization"]
         geo = param.geometry
-        vmap = VLMSurfaceMap(geo.n_chord, geo.n_span, geo.n_vlm_chord)
-        volume = VolumeConstraint(geo.points, geo.triangles)
-        self.add_subsystem("ffd", FFDGroup(
-            space=param.lattice, manipulation=param.manipulation, dv_mask=param.dv_mask,
-            points={"surface": geo.points}, geometry={"volume_ratio": volume},
-            normalize_geometry=True, units="m"), promotes=["pilot_disp", "volume_ratio"])
-        self.add_subsystem("vlm", VLMMeshComp(surface_map=vmap, points=geo.points))
-        self.connect("ffd.surface", "vlm.surface")
+        vmap = add_wing_geometry(self, param)
         surface = aero_surface(opt, vmap.mesh(geo.points))
         for name, mach in opt["points"].items():
             point = om.Group()
