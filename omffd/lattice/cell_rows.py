@@ -46,7 +46,7 @@ def small_inverse_rows(jac):
     return inv
 
 
-def cell_factors(lattice, params, first, deriv=True):
+def cell_factors(lattice, params, first, deriv=True, values=True):
     """1-D basis values (and derivatives) of points of one cell, function-major.
 
     The layout of :func:`cell_functions` transposed, ``(p_d + 1, N)`` C-contiguous, so that
@@ -61,11 +61,13 @@ def cell_factors(lattice, params, first, deriv=True):
         The cell's first nonzero function per direction.
     deriv : bool
         Also return the derivatives.
+    values : bool
+        Also return the values (else ``values`` is None).
 
     Returns
     -------
     values, derivs : list of (p_d + 1, N) ndarray
-        One per direction (``derivs`` None without ``deriv``).
+        One per direction (None without ``values``, ``deriv``).
 
     Examples
     --------
@@ -86,12 +88,13 @@ def cell_factors(lattice, params, first, deriv=True):
         coef, dcoef, lo, width = b.span_tables()
         j = int(first[d])
         tau = (u - lo[j]) / width[j]
-        c = coef[j][:, :, None]  # (functions, powers, 1)
-        v = c[:, -1] * tau + c[:, -2]
-        for k in range(coef.shape[2] - 3, -1, -1):
-            v *= tau
-            v += c[:, k]
-        vals.append(v)
+        if values:
+            c = coef[j][:, :, None]  # (functions, powers, 1)
+            v = c[:, -1] * tau + c[:, -2]
+            for k in range(coef.shape[2] - 3, -1, -1):
+                v *= tau
+                v += c[:, k]
+            vals.append(v)
         if deriv:
             dc = dcoef[j][:, :, None]
             dv = np.repeat(dc[:, -1], u.size, axis=1)
@@ -99,7 +102,7 @@ def cell_factors(lattice, params, first, deriv=True):
                 dv *= tau
                 dv += dc[:, k]
             ders.append(dv)
-    return vals, (ders if deriv else None)
+    return (vals if values else None), (ders if deriv else None)
 
 
 def outer_rows(arrs):

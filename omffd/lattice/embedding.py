@@ -219,6 +219,16 @@ class Embedding(BaseEmbedding):
                         _sharing(sp.csc_matrix, (csr.shape[1], r1 - r0), arrays)))
         return out
 
+    @property
+    def cell_grouping(self):
+        """``(rows, starts, first, factors)``: the inside points sorted by knot-span cell.
+
+        ``rows`` the sorted points' indices, ``starts`` and ``first`` as in
+        :func:`omffd.lattice.cells.cell_groups`, ``factors`` their 1-D blending values,
+        ``(p_d + 1, M)`` per direction (the first damped if the lattice is). Read-only use.
+        """
+        return self._rows, self._starts, self._first, self._factors
+
     # ------------------------------------------------------------------ factored form
     def _values(self, sl):
         """Full blending values of the sorted points ``sl``, shape (len, m)."""

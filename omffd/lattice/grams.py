@@ -87,14 +87,15 @@ def damped_shape_functions(lattice, params, grad=True, physical=True, index=True
     return idx, vals, grads
 
 
-def _direct_grams(lattice, params, weights, order, starts, first):
+def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
     """Yield (group, gram) from the physical gradients at the points (any lattice).
 
     Per piece of a cell (two threads): the 1-D factors once, the ``dim`` parametric
     gradient products ``db/dU_j`` from them, the Jacobian from those and the cell's control
     points (no second evaluation of the map), its inverse by cofactors, the physical
     gradients ``db/dx_k = sum_j db/dU_j dU_j/dx_k`` scaled by the square roots of the
-    weights, and the blocks ``(k, l >= k)`` of their Gram, one GEMM each.
+    weights, and the blocks ``(k, l >= k)`` of their Gram, one GEMM each. ``kept``: the
+    1-D values of the sorted points (function-major) if an embedding holds them, else None.
     """
     dim = lattice.dim
     cp = lattice.control_points
@@ -110,7 +111,11 @@ def _direct_grams(lattice, params, weights, order, starts, first):
         g, sl = pieces[j]
         rows = order[sl]
         n = rows.size
-        vals, ders = cell_factors(lattice, params[rows], first[g])
+        if kept is None:
+            vals, ders = cell_factors(lattice, params[rows], first[g])
+        else:  # the values from the embedding, the derivatives only evaluated
+            ders = cell_factors(lattice, params[rows], first[g], values=False)[1]
+            vals = [v[:, sl] for v in kept]
         # sum factorization, function-major (m, n) arrays: the products of the first
         # dim - 1 directions (values, and one derivative each), then the last direction
         lead_v = outer_rows(vals[:-1])
@@ -360,10 +365,10 @@ def lattice_gradient_grams(lattice, params, weights, method="auto"):
     if method == "moments" and not _moments_apply(lattice):
         raise ValueError("method 'moments' needs an affine or separable (rectilinear) lattice "
                          "of degree <= 5")
-    order, starts, first = lattice.cell_groups(params)
+    order, starts, first, kept = lattice.cell_groups(params, values=True)
     use_moments = method == "moments" or (method == "auto" and _moments_apply(lattice))
     grams = (_moment_grams(lattice, params, weights, order, starts, first) if use_moments
-             else _direct_grams(lattice, params, weights, order, starts, first))
+             else _direct_grams(lattice, params, weights, order, starts, first, kept))
     cols = lattice.cell_columns(first) if first.shape[0] else np.zeros((0, 1), dtype=np.intp)
     for g, gram in grams:
         yield cols[g], gram

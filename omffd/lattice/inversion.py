@@ -303,6 +303,36 @@ class RecentEmbeddings:
                 return emb
         return None
 
+    def grouping(self, params):
+        """Return the cell grouping of a kept embedding of exactly ``params``, or None.
+
+        Parameters
+        ----------
+        params : (M, dim) ndarray
+            Parametric coordinates of the inside points of an embedding, in point order.
+
+        Returns
+        -------
+        tuple or None
+            ``order, starts, first`` as :func:`omffd.lattice.cells.cell_groups` gives them
+            for ``params`` and the undamped 1-D basis values of the sorted points,
+            ``(p_d + 1, M)`` per direction (None for a damped lattice), or None.
+        """
+        for ref, _ in self._refs:
+            emb = ref()
+            if emb is None:
+                continue
+            rows, starts, first, factors = emb.cell_grouping
+            if params.shape != (rows.size, emb.dim) or rows.size == 0:
+                continue
+            out = emb.n_outside != 0
+            order = (np.cumsum(emb.inside) - 1)[rows] if out else rows
+            # the first sorted point, then all: a mismatch is mostly seen at once
+            if np.array_equal(params[order[0]], emb.params[rows[0]]) and np.array_equal(
+                    emb.params[emb.inside] if out else emb.params, params):
+                return order, starts, first, (None if emb.space.damping is not None else factors)
+        return None
+
     def __reduce__(self):
         """Pickle empty: weak references do not travel."""
         return (RecentEmbeddings, ())

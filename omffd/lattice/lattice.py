@@ -267,20 +267,31 @@ class Lattice(Space):
         """
         return locate_points(self, points, outside, tol, self._recent)
 
-    def cell_groups(self, params):
+    def cell_groups(self, params, values=False):
         """Group parametric points by knot-span cell.
+
+        The grouping of a live embedding whose inside points have exactly these coordinates
+        (the mesh nodes embedded, then given as the energy's integration points) is reused.
 
         Parameters
         ----------
         params : (M, dim) ndarray
             Parametric coordinates in [0, 1].
+        values : bool
+            Also return the undamped 1-D basis values of the sorted points that such an
+            embedding keeps, a list of ``(p_d + 1, M)`` arrays (None if there is none).
 
         Returns
         -------
         order, starts, first : ndarray
             See :func:`omffd.lattice.cells.cell_groups`.
+        values : list of ndarray or None
+            With ``values`` only.
         """
-        return cell_groups(self, params)
+        kept = self._recent.grouping(params)
+        if kept is None:
+            kept = cell_groups(self, params) + (None,)
+        return kept if values else kept[:3]
 
     def cell_gradients(self, params):
         """Undamped physical blending gradients at points, grouped by knot-span cell.

@@ -129,3 +129,26 @@ def test_curvilinear_node_energy_does_not_depend_on_length_unit(rng, wavy_net):
         big, pilots * 1000.0, energy=omffd.EnergyDomain.mesh_nodes(nodes * 1000.0, vol * 1e9),
         freeze="i-").solve(dX * 1000.0)
     np.testing.assert_allclose(dp2, dp1 * 1000.0, rtol=1e-8, atol=1e-10 * np.abs(dp2).max())
+
+
+@pytest.mark.parametrize("outside, damping", [(False, None), (True, None), (False, 0.3)])
+def test_curvilinear_stiffness_from_an_embedding_is_the_strain_energy(outside, damping, rng,
+                                                                      wavy_net):
+    """The Gram reuses the cell grouping and 1-D values of an embedding of the same nodes."""
+    lat = omffd.Lattice(wavy_net((6, 5, 4), np.zeros(3), [2.0, 1.0, 1.5]), damping=damping)
+    nodes = lat.evaluate(rng.random((4000, 3)))
+    if outside:
+        nodes[::7] += [5.0, 0.0, 0.0]  # beyond the lattice: not embedded
+    emb = lat.embed(nodes)
+    assert (emb.n_outside > 0) == outside
+    par = emb.params[emb.inside]
+    assert lat.cell_groups(par)[1] is emb.cell_grouping[1]  # the embedding's grouping
+    kept = lat.cell_groups(par, values=True)[3]
+    assert (kept is None) == (damping is not None)  # damped values are not the energy's
+    assert lat.cell_groups(par + 1e-9)[1] is not emb.cell_grouping[1]
+    w = rng.random(par.shape[0])
+    k = assemble_stiffness(lat, par, w)
+    for _ in range(2):
+        a = rng.standard_normal((lat.n, 3))
+        np.testing.assert_allclose(a.ravel() @ k @ a.ravel(), _strain_energy(lat, par, w, a),
+                                   rtol=1e-12)
