@@ -143,14 +143,8 @@ def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
                 a += lead_d[e] * jinv[e, k]
             np.multiply(a[:, None, :], vals[-1][None], out=x[k])
             x[k] += lead_v[:, None, :] * (ders[-1] * jinv[dim - 1, k])[None]
-        x = x.reshape(dim, m, n)
-        gram = np.empty((m, dim, m, dim))
-        for k in range(dim):  # the blocks (k, l >= k): two thirds of one GEMM of all
-            for e in range(k, dim):
-                gram[:, k, :, e] = x[k] @ x[e].T
-                if e > k:
-                    gram[:, e, :, k] = gram[:, k, :, e].T
-        grams[j] = gram
+        x = x.reshape(dim * m, n)
+        grams[j] = x @ x.T  # rows (k, a): one GEMM of all blocks (k, l), not dim^2 small ones
 
     # whole groups at a time (a few MB of Gram blocks), each the sum of its pieces
     group_of = np.array([g for g, _ in pieces], dtype=np.intp)
@@ -163,7 +157,8 @@ def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
             for j in range(a + 1, b):
                 gram += grams[j]
             grams[a:b] = [None] * (b - a)
-            yield group_of[a], gram
+            yield group_of[a], np.ascontiguousarray(
+                gram.reshape(dim, m, dim, m).transpose(1, 0, 3, 2))
 
 
 def _to_bernstein(coef):
