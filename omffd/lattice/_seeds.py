@@ -66,7 +66,10 @@ class Seeds:
         self.tree = cKDTree(self.x)
         self.grid = None
         per_axis = max(len(np.unique(self.u[:, d])) for d in range(lattice.dim))
-        self.cells = cells = 2 * per_axis
+        # as many grid cells as samples per axis: twice as many (8x the cells in 3-D) made
+        # the starts a little closer (1.21 against 1.29 chord steps a point on a warped
+        # net) but the grid's queries and its table's lookups cost more than the steps
+        self.cells = cells = per_axis
         if self.wants_grid(npoints):
             lo, hi = self.x.min(axis=0), self.x.max(axis=0)
             h = (hi - lo) / cells
