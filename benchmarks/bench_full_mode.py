@@ -17,7 +17,9 @@ full mode. Each is the best of ``--repeat`` runs, each on a lattice built anew, 
 untimed embedding (this VM is slow the first time a process touches fresh memory).
 The ratios are against the box of the same run. Wall-clock and CPU times (``process_time``,
 both threads summed) are both printed: on a shared machine the wall clock includes the time
-other processes take, the CPU time does not.
+other processes take, the CPU time does not. The warped net's stiffness is mostly one GEMM a
+cell (the Gram of the physical gradients), so the OpenBLAS kernels in use (printed; set by
+``OPENBLAS_CORETYPE``, e.g. ``SkylakeX`` for the AVX-512 ones) move its ratio to the box.
 
 Run ``python benchmarks/bench_full_mode.py [--n 1000000] [--repeat 2]``; prints a table
 and JSON.
@@ -29,6 +31,7 @@ import os
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_info
 
 import omffd
 
@@ -92,7 +95,9 @@ def main():
     parser.add_argument("--only", nargs="*", default=None, help="lattice names to run")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    out = {"n_nodes": args.n, "load_before": os.getloadavg()[0], "rows": {}}
+    blas = [i for i in threadpool_info() if i.get("internal_api") == "openblas"]
+    out = {"n_nodes": args.n, "load_before": os.getloadavg()[0],
+           "openblas_core": blas[0].get("architecture") if blas else None, "rows": {}}
     for name, build in lattices().items():
         if args.only and name not in args.only and name != "box":
             continue
@@ -100,7 +105,8 @@ def main():
     out["load_after"] = os.getloadavg()[0]
     box = out["rows"]["box"]
     print(f"{args.n:.1e} nodes, 10^3 cubic lattice, freeze='all', 4 pilots "
-          f"(load {out['load_before']:.2f} -> {out['load_after']:.2f})")
+          f"(load {out['load_before']:.2f} -> {out['load_after']:.2f}; OpenBLAS kernels "
+          f"{out['openblas_core']})")
     for clock, suffix in (("wall clock", "_s"), ("CPU time, both threads", "_cpu_s")):
         print(f"{clock:24s} {'embedding':>16s} {'stiffness+fact.':>16s} {'full mode':>16s}")
         for name, row in out["rows"].items():

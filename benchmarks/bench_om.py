@@ -11,6 +11,12 @@ the peak resident memory, and checks the totals against ``w^T b T`` formed with 
 Wall-clock and CPU (``process_time``) times are both reported: on a shared VM the wall clock
 includes time stolen by other processes.
 
+NumPy advises the kernel to back large arrays with transparent huge pages (Linux); where the
+kernel's ``defrag`` setting is ``madvise`` (this VM's), the first touch of fresh memory can
+then stall in direct compaction, and the first ``compute_totals`` touches some 380 MB of new
+linear vectors and copies in OpenMDAO. ``NUMPY_MADVISE_HUGEPAGE=0`` in the environment turns
+the advice off (NumPy's own switch, read when it is imported); the JSON records the setting.
+
 Run ``python benchmarks/bench_om.py [--n 2600000] [--repeat 2]``; prints JSON.
 """
 
@@ -67,6 +73,7 @@ def main():
     rng = np.random.default_rng(0)
     out = {"n_points": args.n, "lattice": "10x10x10 cubic B-spline box", "design_vars": 30,
            "openblas_threads": os.environ["OPENBLAS_NUM_THREADS"],
+           "numpy_madvise_hugepage": os.environ.get("NUMPY_MADVISE_HUGEPAGE", "unset (on)"),
            "load_avg_start": os.getloadavg()}
     lat = omffd.Lattice.box([0, 0, 0], [4.0, 2.0, 1.0], (10, 10, 10), degree=3)
     pts = rng.random((args.n, 3)) * [4.0, 2.0, 1.0]
