@@ -67,8 +67,8 @@ class Seeds:
         self.grid = None
         per_axis = max(len(np.unique(self.u[:, d])) for d in range(lattice.dim))
         # as many grid cells as samples per axis: twice as many (8x the cells in 3-D) made
-        # the starts a little closer (1.21 against 1.29 chord steps a point on a warped
-        # net) but the grid's queries and its table's lookups cost more than the steps
+        # the starts a little closer (1.21 against 1.29 evaluations of the map a point after
+        # the Jacobian's, on a warped net) but the grid's queries and lookups cost more
         self.cells = cells = per_axis
         if self.wants_grid(npoints):
             lo, hi = self.x.min(axis=0), self.x.max(axis=0)

@@ -163,6 +163,8 @@ class Embedding(BaseEmbedding):
         # pieces of cells: a Bernstein lattice's single cell is split over the threads too
         parallel(fill, cell_pieces(starts, _FILL_PIECE))
         self._factors = factors
+        for a in (rows, starts, first, *factors):  # shared by cell_grouping: read-only
+            a.setflags(write=False)
 
     def _build_csr(self):
         """Build the CSR matrix directly, in row order (no COO detour)."""

@@ -94,8 +94,8 @@ def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
     gradient products ``db/dU_j`` from them, the Jacobian from those and the cell's control
     points (no second evaluation of the map), its inverse by cofactors, the physical
     gradients ``db/dx_k = sum_j db/dU_j dU_j/dx_k`` scaled by the square roots of the
-    weights, and the blocks ``(k, l >= k)`` of their Gram, one GEMM each. ``kept``: the
-    1-D values of the sorted points (function-major) if an embedding holds them, else None.
+    weights, and their Gram ``X X^T``, one GEMM of all ``dim^2`` blocks. ``kept``: the 1-D
+    values of the sorted points (function-major) if an embedding holds them, else None.
     """
     dim = lattice.dim
     cp = lattice.control_points
