@@ -326,11 +326,13 @@ class RecentEmbeddings:
             if params.shape != (rows.size, emb.dim) or rows.size == 0:
                 continue
             out = emb.n_outside != 0
-            order = (np.cumsum(emb.inside) - 1)[rows] if out else rows
             # the first sorted point, then all: a mismatch is mostly seen at once
-            if np.array_equal(params[order[0]], emb.params[rows[0]]) and np.array_equal(
-                    emb.params[emb.inside] if out else emb.params, params):
-                return order, starts, first, (None if emb.space.damping is not None else factors)
+            first_row = int(np.count_nonzero(emb.inside[: rows[0]])) if out else rows[0]
+            if not (np.array_equal(params[first_row], emb.params[rows[0]]) and np.array_equal(
+                    emb.params[emb.inside] if out else emb.params, params)):
+                continue
+            order = (np.cumsum(emb.inside) - 1)[rows] if out else rows
+            return order, starts, first, (None if emb.space.damping is not None else factors)
         return None
 
     def __reduce__(self):
