@@ -163,6 +163,8 @@ class Embedding(BaseEmbedding):
         # pieces of cells: a Bernstein lattice's single cell is split over the threads too
         parallel(fill, cell_pieces(starts, _FILL_PIECE))
         self._factors = factors
+        for a in (rows, starts, first, *factors):  # shared by cell_grouping: read-only
+            a.setflags(write=False)
 
     def _build_csr(self):
         """Build the CSR matrix directly, in row order (no COO detour)."""
@@ -218,6 +220,16 @@ class Embedding(BaseEmbedding):
             out.append((r0, r1, _sharing(sp.csr_matrix, (r1 - r0, csr.shape[1]), arrays),
                         _sharing(sp.csc_matrix, (csr.shape[1], r1 - r0), arrays)))
         return out
+
+    @property
+    def cell_grouping(self):
+        """``(rows, starts, first, factors)``: the inside points sorted by knot-span cell.
+
+        ``rows`` the sorted points' indices, ``starts`` and ``first`` as in
+        :func:`omffd.lattice.cells.cell_groups`, ``factors`` their 1-D blending values,
+        ``(p_d + 1, M)`` per direction (the first damped if the lattice is). Read-only use.
+        """
+        return self._rows, self._starts, self._first, self._factors
 
     # ------------------------------------------------------------------ factored form
     def _values(self, sl):

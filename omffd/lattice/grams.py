@@ -87,14 +87,15 @@ def damped_shape_functions(lattice, params, grad=True, physical=True, index=True
     return idx, vals, grads
 
 
-def _direct_grams(lattice, params, weights, order, starts, first):
+def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
     """Yield (group, gram) from the physical gradients at the points (any lattice).
 
     Per piece of a cell (two threads): the 1-D factors once, the ``dim`` parametric
     gradient products ``db/dU_j`` from them, the Jacobian from those and the cell's control
     points (no second evaluation of the map), its inverse by cofactors, the physical
     gradients ``db/dx_k = sum_j db/dU_j dU_j/dx_k`` scaled by the square roots of the
-    weights, and the blocks ``(k, l >= k)`` of their Gram, one GEMM each.
+    weights, and their Gram ``X X^T``, one GEMM of all ``dim^2`` blocks. ``kept``: the 1-D
+    values of the sorted points (function-major) if an embedding holds them, else None.
     """
     dim = lattice.dim
     cp = lattice.control_points
@@ -110,7 +111,11 @@ def _direct_grams(lattice, params, weights, order, starts, first):
         g, sl = pieces[j]
         rows = order[sl]
         n = rows.size
-        vals, ders = cell_factors(lattice, params[rows], first[g])
+        if kept is None:
+            vals, ders = cell_factors(lattice, params[rows], first[g])
+        else:  # the values from the embedding, the derivatives only evaluated
+            ders = cell_factors(lattice, params[rows], first[g], values=False)[1]
+            vals = [v[:, sl] for v in kept]
         # sum factorization, function-major (m, n) arrays: the products of the first
         # dim - 1 directions (values, and one derivative each), then the last direction
         lead_v = outer_rows(vals[:-1])
@@ -138,14 +143,8 @@ def _direct_grams(lattice, params, weights, order, starts, first):
                 a += lead_d[e] * jinv[e, k]
             np.multiply(a[:, None, :], vals[-1][None], out=x[k])
             x[k] += lead_v[:, None, :] * (ders[-1] * jinv[dim - 1, k])[None]
-        x = x.reshape(dim, m, n)
-        gram = np.empty((m, dim, m, dim))
-        for k in range(dim):  # the blocks (k, l >= k): two thirds of one GEMM of all
-            for e in range(k, dim):
-                gram[:, k, :, e] = x[k] @ x[e].T
-                if e > k:
-                    gram[:, e, :, k] = gram[:, k, :, e].T
-        grams[j] = gram
+        x = x.reshape(dim * m, n)
+        grams[j] = x @ x.T  # rows (k, a): one GEMM of all blocks (k, l), not dim^2 small ones
 
     # whole groups at a time (a few MB of Gram blocks), each the sum of its pieces
     group_of = np.array([g for g, _ in pieces], dtype=np.intp)
@@ -158,7 +157,8 @@ def _direct_grams(lattice, params, weights, order, starts, first):
             for j in range(a + 1, b):
                 gram += grams[j]
             grams[a:b] = [None] * (b - a)
-            yield group_of[a], gram
+            yield group_of[a], np.ascontiguousarray(
+                gram.reshape(dim, m, dim, m).transpose(1, 0, 3, 2))
 
 
 def _to_bernstein(coef):
@@ -360,10 +360,10 @@ def lattice_gradient_grams(lattice, params, weights, method="auto"):
     if method == "moments" and not _moments_apply(lattice):
         raise ValueError("method 'moments' needs an affine or separable (rectilinear) lattice "
                          "of degree <= 5")
-    order, starts, first = lattice.cell_groups(params)
+    order, starts, first, kept = lattice.cell_groups(params, values=True)
     use_moments = method == "moments" or (method == "auto" and _moments_apply(lattice))
     grams = (_moment_grams(lattice, params, weights, order, starts, first) if use_moments
-             else _direct_grams(lattice, params, weights, order, starts, first))
+             else _direct_grams(lattice, params, weights, order, starts, first, kept))
     cols = lattice.cell_columns(first) if first.shape[0] else np.zeros((0, 1), dtype=np.intp)
     for g, gram in grams:
         yield cols[g], gram
