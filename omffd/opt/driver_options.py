@@ -205,6 +205,18 @@ def declare_driver_options(opt):
                      "samples, those nearest the incumbent (unit cube), and the values of "
                      "all; None fits every derivative. Bounds the order of the GEK's "
                      "covariance (samples + this times the variables), hence its fit time.")
+    opt.declare("gradient_polish", default=0.0, types=float, lower=0.0, upper=1.0,
+                desc="With gradients and one objective: once the evaluations left are at "
+                     "most this fraction of the infill budget (max_evaluations less the "
+                     "initial design), or after polish_stall cycles without improvement, "
+                     "run SLSQP on the model itself (its total derivatives, bounds and "
+                     "constraints exact) from the best feasible sample, one sample per point "
+                     "it asks, until it ends or the budget does (see "
+                     "omffd.opt.polish_phase.PolishPhase); 0: never.")
+    opt.declare("polish_stall", default=None, types=int, allow_none=True, lower=1,
+                desc="With gradient_polish: also start the polish as soon as the best "
+                     "feasible value has not improved over this many consecutive infill "
+                     "cycles (None: only at the end of the budget).")
     opt.declare("failure_radius", default=0.05, types=float, lower=0.0,
                 desc="Radius (unit cube of the design space) excluded around failures.")
     opt.declare("min_distance", default=1e-3, types=float, lower=0.0,

@@ -11,6 +11,11 @@ in the optimizer's own space: the bounds given, every objective minimized.
 The samples of an earlier run (:meth:`SurrogateOptimizer.resume`) are replayed: a point
 proposed again is taken from them, not asked, so with the same seed and options the run
 proposes and fits exactly what an uninterrupted run would.
+
+With the model's derivatives (option ``gradients``), option ``gradient_polish`` ends the run
+with SLSQP on the model itself from the best feasible sample (:class:`PolishPhase`): one point
+per ask, each a sample like any other (one cycle and one history entry each, ``"phase":
+"polish"``), replayed like the infill points.
 """
 
 import logging
@@ -24,6 +29,7 @@ from omffd.opt.hypervolume_indicator import hypervolume
 from omffd.opt.infill_cycle import InfillCycle
 from omffd.opt.initial_samples import latin_hypercube
 from omffd.opt.optimizer_space import OptimizerSpace
+from omffd.opt.polish_phase import PolishPhase
 from omffd.opt.restart_pool import RestartPool
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import SampleSet
@@ -110,8 +116,13 @@ class SurrogateOptimizer:
         self.front = self.surrogate = None
         self._pool = RestartPool(SampleSet(lower.size, n_con, n_obj))
         self._infill = InfillCycle(self.space, opts)
+        if opts["gradient_polish"] > 0 and not (opts["gradients"] and n_obj == 1):
+            raise ValueError("Option `gradient_polish` needs `gradients=True` and one "
+                             f"objective, got gradients={opts['gradients']} and {n_obj} "
+                             "objectives.")
+        self.polish = PolishPhase(space, opts, label, self._log)
         self._queue, self._points = [], None  # the batch asked: RestartPool.queue's steps
-        self._batch = None  # (t0, t1, timing) of the infill cycle asked, for its history
+        self._batch = None  # (t0, t1, timing, phase) of the cycle asked, for its history
 
     # ------------------------------------------------------------------ samples given
     def _rows(self, X, F, C, ok, df=None, dc=None):
@@ -197,8 +208,7 @@ class SurrogateOptimizer:
         while not self.finished:
             points, replay = self._propose(n)
             if points is None:
-                self._pool_rest()
-                self.finished = True
+                self._finish()
                 break
             self._queue = (self._pool.queue(points, self.tol) if replay else
                            [("evaluate", j) for j in range(points.shape[0])])
@@ -236,7 +246,7 @@ class SurrogateOptimizer:
         for x, f, c, good, gf, gc in list(self._rows(X, F, C, ok, df, dc)):
             if self._queue and self._queue[0][0] == "evaluate":
                 self._queue.pop(0)
-            self.samples.add(x, f, c, good, "evaluated", max(self.cycle, 0), df=gf, dc=gc)
+            self._record(x, f, c, good, "evaluated", gf, gc)
             idx.append(len(self.samples) - 1)
             self._advance()
         return np.array(idx, dtype=int)
@@ -249,10 +259,21 @@ class SurrogateOptimizer:
                 self._pool_rest()
             else:
                 f, c, ok, df, dc = self._pool.take(step[2])
-                self.samples.add(self._points[step[1]], f, c, ok, "restart", self.cycle,
-                                 df=df, dc=dc)
+                self._record(self._points[step[1]], f, c, ok, "restart", df, dc)
         if not self._queue:
             self._close_batch()
+
+    def _record(self, x, f, c, ok, source, df, dc):
+        """Add a sample of the batch asked; a polish point's goes to the polish too."""
+        self.samples.add(x, f, c, ok, source, max(self.cycle, 0), df=df, dc=dc)
+        if self._batch is not None and self._batch[3] == "polish":
+            s = self.samples
+            self.polish.answer(s.f[-1], s.c[-1], s.success[-1], s.df[-1], s.dc[-1])
+
+    def _finish(self):
+        self.polish.stop()
+        self._pool_rest()
+        self.finished = True
 
     def _pool_rest(self):
         for x, f, c, ok, df, dc in self._pool.take_rest():
@@ -279,8 +300,17 @@ class SurrogateOptimizer:
         if self._left() == 0 or (opts["max_cycles"] is not None
                                  and self.cycle >= opts["max_cycles"]):
             return None, False
-        self.cycle += 1
         t0 = time.perf_counter()
+        if self.polish.due(s, self.history, self._left(), now=self.converged):
+            x = self.polish.next_point(s)
+            if x is not None:
+                self.cycle += 1
+                self._batch = (t0, time.perf_counter(), {"fit_time": 0.0, "infill_time": 0.0},
+                               "polish")
+                return x[None], True
+        if self.converged:  # and the polish (if any) has ended
+            return None, False
+        self.cycle += 1
         rng = np.random.default_rng([self.seed, len(s)])
         if s.success.sum() < 3:
             pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
@@ -298,7 +328,7 @@ class SurrogateOptimizer:
         if batch.shape[0] == 0:
             self._log.info("%s: no new infill point found; stopping", self.label)
             return None, False
-        self._batch = (t0, time.perf_counter(), dict(self._infill.timing))
+        self._batch = (t0, time.perf_counter(), dict(self._infill.timing), "infill")
         return batch, True
 
     def _initial_design(self):
@@ -314,14 +344,16 @@ class SurrogateOptimizer:
         """History entry and convergence test of a completed infill batch."""
         if self._batch is None:
             return
-        (t0, t1, timing), self._batch = self._batch, None
+        (t0, t1, timing, phase), self._batch = self._batch, None
         opts, s, front = self.options, self.samples, self.front
         n, now = self.budget_used, time.perf_counter()
-        entry = {"cycle": self.cycle, "n_evaluations": n, "max_ei": front.max_ei,
+        max_ei = front.max_ei if phase == "infill" else np.nan
+        entry = {"cycle": self.cycle, "phase": phase, "n_evaluations": n, "max_ei": max_ei,
                  "time": now - t0, **timing, "evaluation_time": now - t1}
         if self.space.n_obj == 1:
             entry["best"] = self.best()
-            what = f"best feasible {entry['best']:.6g}, max EI {front.max_ei:.3g}"
+            what = f"best feasible {entry['best']:.10g}, " + (
+                f"max EI {max_ei:.3g}" if phase == "infill" else "gradient polish")
         else:
             entry["hypervolume"], entry["n_pareto"] = self.best(), int(self.pareto().size)
             what = (f"hypervolume {entry['hypervolume']:.6g} ({entry['n_pareto']} on the "
@@ -329,12 +361,16 @@ class SurrogateOptimizer:
         self._log.info("%s cycle %d: %d/%d evaluations, %s (%.1f s)", self.label, self.cycle,
                        n, opts["max_evaluations"], what, entry["time"])
         self.history.append(entry)
+        if phase == "polish":
+            return
+        self.polish.infill_done()
         # converged: the largest EI (EHVI) is small against the range (volume) sampled
         scale = max(float(np.prod(np.ptp(s.f[s.success], axis=0))), 1e-300)
         self.n_converged = self.n_converged + 1 if front.max_ei < opts["ei_tol"] * scale else 0
         if self.n_converged >= opts["n_converged"]:
-            self.converged = self.finished = True
-            self._pool_rest()
+            self.converged = True  # the polish (gradient_polish) may still run
+            if not self.polish.enabled:
+                self._finish()
 
     # ------------------------------------------------------------------ outcome
     def _feasible_args(self):
