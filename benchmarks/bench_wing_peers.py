@@ -89,7 +89,11 @@ def run_omffd(par, seed, budget, options):
     prob.cleanup()
     hist = res.history
     cd = np.where(res.success, res.f_model, np.nan)
+    grads = np.isfinite(res.df).any(axis=(1, 2))
+    polish = {h["cycle"] for h in hist if h.get("phase") == "polish"}
     return {"cd": cd, "cl": res.c_model[:, 0], "wall": wall, "n_runs": n_runs,
+            "gradient": grads, "n_gradients": int(res.n_gradients),
+            "n_polish": int(np.isin(res.cycle, list(polish)).sum()),
             "evaluation": _first_design_time(hist, wall) + sum(h["evaluation_time"]
                                                                for h in hist),
             "fit": sum(h.get("fit_time", 0.0) for h in hist),
@@ -138,6 +142,14 @@ def _driver_options(seed, budget_name="default"):
                 progress=False)
 
 
+def _bests_at_cost(run, tol, at):
+    """Best feasible CD once a cost (function + gradient evaluations) of each `at` is spent."""
+    grads = run.get("gradient", np.zeros(len(run["cd"]), bool))
+    cost = np.cumsum(1 + np.asarray(grads, dtype=int))
+    vals = np.where(run["cl"] >= CL_MIN - tol, run["cd"], np.inf)
+    return [float(np.min(vals[cost <= c])) if np.any(cost <= c) else float("inf") for c in at]
+
+
 def _memoized(func):
     last = {}
 
@@ -158,12 +170,17 @@ def _costs(res, prior_gradients=0):
     return prior_gradients + np.cumsum(1 + grads.astype(int))
 
 
-def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None):
-    """The coarse and the fine level (81 + 80, then 80), with or without gradients."""
+def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None, options=None):
+    """The coarse and the fine level (81 + 80, then 80), with or without gradients.
+
+    `options` are further driver options of both levels (e.g. ``gradient_polish``).
+    """
     fine0, fine_map = coarse.refine(FINE_STATIONS)
     mapping = _memoized(fine_map)
     common = {**_driver_options(seed), "gradients": gradients,
               "gek_max_gradients": gek_max_gradients}
+    if gradients:
+        common.update(options or {})
     fine_surrogate = WingBudget.named("default").fine_surrogate
 
     def build_coarse():
@@ -192,7 +209,9 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None)
     cost = np.r_[_costs(lc), _costs(lf, n_prior_g)[:] + _costs(lc)[-1]]
     best = np.minimum.accumulate(cd)
     hist = lc.history + lf.history
-    return {"best_coarse": float(best[lc.n_evaluations - 1]), "best": float(best[-1]),
+    n_polish = [sum(h.get("phase") == "polish" for h in lv.history) for lv in (lc, lf)]
+    return {"n_polish": n_polish, "load": os.getloadavg()[0],
+            "best_coarse": float(best[lc.n_evaluations - 1]), "best": float(best[-1]),
             "best_at_cost": {int(c): float(best[cost <= c].min()) if np.any(cost <= c)
                              else float("inf") for c in (241, int(cost[-1]))},
             "n_evaluations": res.n_evaluations, "n_gradients": res.n_gradients,
@@ -232,7 +251,9 @@ def main():
     parser.add_argument("--peers", nargs="+", default=["omffd", "egobox", "slsqp"],
                         choices=["omffd", "omffd-ga", "egobox", "slsqp"])
     parser.add_argument("--options", default="{}",
-                        help="JSON dict of SurrogateDriver options for the 'omffd' rows")
+                        help="JSON dict of SurrogateDriver options for the 'omffd' rows (and, "
+                             "with --hierarchical, of both levels' drivers)")
+    parser.add_argument("--label", default=None, help="name of the 'omffd' rows in the table")
     parser.add_argument("--json", default=None)
     parser.add_argument("--gek-max-gradients", type=int, default=None,
                         help="the driver's option gek_max_gradients for 'omffd-gradients'")
@@ -264,34 +285,47 @@ def main():
                 continue
             run = (run_egobox(par, seed, args.budget) if name == "egobox"
                    else run_omffd(par, seed, args.budget, variants[name]))
+            load = os.getloadavg()[0]
+            label = args.label if name == "omffd" and args.label else name
             best = _bests(run["cd"], run["cl"], args.feasibility, at)
             strict = _bests(run["cd"], run["cl"], 1e-6, at)
-            rows.append((name, seed, best, run["wall"], run["evaluation"], strict))
-            out["runs"].append({"method": name, "seed": seed, "best": best, "wall": run["wall"],
+            at_cost = _bests_at_cost(run, 1e-6, at)
+            n_g = run.get("n_gradients", 0)
+            rows.append((label, seed, best, run["wall"], run["evaluation"], strict, at_cost,
+                         n_g, load))
+            out["runs"].append({"method": label, "seed": seed, "best": best, "wall": run["wall"],
                                 "best_strict": strict, "evaluation": run["evaluation"],
+                                "best_at_cost": at_cost, "n_gradients": n_g, "load": load,
                                 "n": int(len(run["cd"])), "cd": run["cd"].tolist(),
                                 "cl": run["cl"].tolist(),
-                                **{k: run[k] for k in ("fit", "infill", "n_runs") if k in run}})
-            print(f"{name:9s} seed {seed}: best {best[0]:.3f} / {best[1]:.3f} "
-                  f"(CL >= 0.5 - 1e-6: {strict[0]:.3f} / {strict[1]:.3f}), "
+                                **{k: run[k] for k in ("fit", "infill", "n_runs", "n_polish")
+                                   if k in run}})
+            print(f"{label:9s} seed {seed}: best {best[0]:.3f} / {best[1]:.3f} "
+                  f"(CL >= 0.5 - 1e-6: {strict[0]:.3f} / {strict[1]:.3f}; at a cost of "
+                  f"{at[0]} / {at[1]}: {at_cost[0]:.3f} / {at_cost[1]:.3f}), "
                   f"{run['wall']:.0f} s ({run['evaluation']:.0f} s evaluating, "
-                  f"{len(run['cd'])} samples, {run['n_runs']} model runs)", flush=True)
+                  f"{len(run['cd'])} samples + {n_g} gradients, {run['n_runs']} model runs, "
+                  f"{run.get('n_polish', 0)} polish samples; load {load:.1f})", flush=True)
     out["load_average_end"] = os.getloadavg()
     print(f"\nload average at start {load0[0]:.1f}, at end {out['load_average_end'][0]:.1f}")
     print(f"| method | seed | best feasible CD after {at[0]} / {at[1]} evaluations, CL >= 0.5 - "
-          f"{args.feasibility:g} | the same, CL >= 0.5 - 1e-6 | wall time (evaluations) |")
-    print("|---|---|---|---|---|")
-    for name, seed, best, wall, ev, strict in rows:
+          f"{args.feasibility:g} | the same, CL >= 0.5 - 1e-6 | the same at a function + "
+          f"gradient cost of {at[0]} / {at[1]} | gradients | wall time (evaluations) | load |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, seed, best, wall, ev, strict, cost, n_g, load in rows:
         print(f"| {name} | {seed} | {best[0]:.3f} / {best[1]:.3f} | {strict[0]:.3f} / "
-              f"{strict[1]:.3f} | {wall:.0f} s ({ev:.0f} s) |")
+              f"{strict[1]:.3f} | {cost[0]:.3f} / {cost[1]:.3f} | {n_g} | {wall:.0f} s "
+              f"({ev:.0f} s) | {load:.1f} |")
     for name in dict.fromkeys(r[0] for r in rows):
         mine = [r for r in rows if r[0] == name]
         med = np.median([r[2] for r in mine], axis=0)
         med_s = np.median([r[5] for r in mine], axis=0)
+        med_c = np.median([r[6] for r in mine], axis=0)
         wall = np.median([r[3] for r in mine])
         ev = np.median([r[4] for r in mine])
         print(f"| {name} | median | {med[0]:.3f} / {med[1]:.3f} | {med_s[0]:.3f} / "
-              f"{med_s[1]:.3f} | {wall:.0f} s ({ev:.0f} s) |")
+              f"{med_s[1]:.3f} | {med_c[0]:.3f} / {med_c[1]:.3f} | - | {wall:.0f} s "
+              f"({ev:.0f} s) | - |")
     if ref is not None:
         out["slsqp"] = ref
         print(f"| SLSQP, analytic totals, from the trimmed baseline | - | {ref['cd']:.3f} "
@@ -330,7 +364,10 @@ def main_hierarchical(par, args):
                        "evaluation": run["evaluation"]}
             else:
                 run = run_hierarchical(par, seed, name == "omffd-gradients",
-                                       gek_max_gradients=args.gek_max_gradients)
+                                       gek_max_gradients=args.gek_max_gradients,
+                                       options=json.loads(args.options))
+            if args.label and name == "omffd-gradients":
+                name = args.label
             run.update(method=name, seed=seed)
             out["runs"].append(run)
             rows.append(run)
@@ -338,12 +375,14 @@ def main_hierarchical(par, args):
     out["load_average_end"] = os.getloadavg()
     print(f"\nload average at start {load0[0]:.1f}, at end {out['load_average_end'][0]:.1f}")
     print("| method | seed | coarse best (161) | fine best (241 evaluations) | above SLSQP | "
-          "evaluations + gradients = cost | best at cost 241 | wall time |")
-    print("|---|---|---|---|---|---|---|---|")
+          "evaluations + gradients = cost | best at cost 241 | polish samples (coarse, fine) "
+          "| wall time | load |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['method']} | {r['seed']} | {r['best_coarse']:.3f} | {r['best']:.3f} | "
               f"{gap(r['best']):.3f} % | {r['n_evaluations']} + {r['n_gradients']} = "
-              f"{r['cost']} | {r['best_at_cost'][241]:.3f} | {r['wall']:.0f} s |")
+              f"{r['cost']} | {r['best_at_cost'][241]:.3f} | {r.get('n_polish', '-')} | "
+              f"{r['wall']:.0f} s | {r.get('load', float('nan')):.1f} |")
     if ref is not None:
         print(f"| SLSQP, analytic totals, from the trimmed baseline | - | - | {ref['cd']:.3f} | "
               f"0 | {ref['n_runs']} + {ref['n_gradients']} = "
