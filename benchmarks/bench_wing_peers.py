@@ -170,17 +170,21 @@ def _costs(res, prior_gradients=0):
     return prior_gradients + np.cumsum(1 + grads.astype(int))
 
 
-def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None, options=None):
+def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None, options=None,
+                     fine_options=None):
     """The coarse and the fine level (81 + 80, then 80), with or without gradients.
 
-    `options` are further driver options of both levels (e.g. ``gradient_polish``).
+    `options` are further driver options of both levels (e.g. ``gradient_polish``) with
+    gradients, `fine_options` those of the fine level on top of them.
     """
     fine0, fine_map = coarse.refine(FINE_STATIONS)
     mapping = _memoized(fine_map)
     common = {**_driver_options(seed), "gradients": gradients,
               "gek_max_gradients": gek_max_gradients}
+    fine_common = dict(common)
     if gradients:
         common.update(options or {})
+        fine_common.update({**(options or {}), **(fine_options or {})})
     fine_surrogate = WingBudget.named("default").fine_surrogate
 
     def build_coarse():
@@ -192,7 +196,7 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
 
         def build_fine():
             return _problem(fine, SurrogateDriver(n_initial=0, max_evaluations=n_fine,
-                                                  surrogate=fine_surrogate, **common),
+                                                  surrogate=fine_surrogate, **fine_common),
                             setup=False)
 
         return build_fine, mapping
@@ -253,6 +257,9 @@ def main():
     parser.add_argument("--options", default="{}",
                         help="JSON dict of SurrogateDriver options for the 'omffd' rows (and, "
                              "with --hierarchical, of both levels' drivers)")
+    parser.add_argument("--fine-options", default="{}",
+                        help="with --hierarchical: JSON dict of the fine level's driver options "
+                             "on top of --options")
     parser.add_argument("--label", default=None, help="name of the 'omffd' rows in the table")
     parser.add_argument("--json", default=None)
     parser.add_argument("--gek-max-gradients", type=int, default=None,
@@ -365,7 +372,8 @@ def main_hierarchical(par, args):
             else:
                 run = run_hierarchical(par, seed, name == "omffd-gradients",
                                        gek_max_gradients=args.gek_max_gradients,
-                                       options=json.loads(args.options))
+                                       options=json.loads(args.options),
+                                       fine_options=json.loads(args.fine_options))
             if args.label and name == "omffd-gradients":
                 name = args.label
             run.update(method=name, seed=seed)
