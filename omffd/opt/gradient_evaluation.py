@@ -24,7 +24,9 @@ class GradientEvaluation:
 
     The driver provides ``_run_state`` (with ``layout``, its
     :class:`~omffd.opt.driver_layout.DriverLayout`, and ``n_gradients``, a counter),
-    ``_set_design(xs)`` and ``_label()``; OpenMDAO's ``Driver`` provides the rest.
+    ``_set_design(xs)`` and ``_label()``; OpenMDAO's ``Driver`` provides the rest. The
+    driver counts the gradients of its evaluated samples as it adds them (in a parallel run
+    every rank adds every sample, so each counts those the other ranks computed too).
 
     Examples
     --------
@@ -49,7 +51,6 @@ class GradientEvaluation:
                             "AnalysisError; the sample has no gradient", self.msginfo,
                             self.iter_count + 1)
             return None
-        self._run_state.n_gradients += 1
         jac = np.asarray(jac, dtype=float).reshape(lay.n_obj + lay.n_con, lay.n_var)
         return jac[:lay.n_obj].copy(), jac[lay.n_obj:].copy()
 
@@ -74,6 +75,7 @@ class GradientEvaluation:
                 continue
             grad = self._totals()
             if grad is not None:
+                self._run_state.n_gradients += 1
                 s.set_derivatives(i, *grad)
         if todo.size:
             _logger.info("%s: gradients of %d prior samples (%.1f s)", self._label(), todo.size,

@@ -52,8 +52,20 @@ class _Layout:
         self.recording = all(flags)
 
 
+def _copied(values):
+    """Return a copy of recorded values (arrays may be views of the model's vectors)."""
+    if not isinstance(values, dict):
+        return copy.deepcopy(values)
+    return {k: np.array(v, copy=True) if isinstance(v, np.ndarray) else copy.deepcopy(v)
+            for k, v in values.items()}
+
+
 class _CaseCapture:
-    """Stands in for the driver's recording manager: keeps the case data, records nothing."""
+    """Stands in for the driver's recording manager: keeps the case data, records nothing.
+
+    ``cases`` holds ``(data, metadata, derivatives)`` per recorded case, ``derivatives``
+    the ``(totals, metadata)`` its ``record_derivatives`` gave (None without).
+    """
 
     def __init__(self, manager):
         self._manager = manager
@@ -64,11 +76,14 @@ class _CaseCapture:
 
     def record_iteration(self, requester, data, metadata):
         # the values may be views of the model's vectors: copy them before the next run
-        data = {kind: ({k: np.array(v, copy=True) if isinstance(v, np.ndarray) else
-                        copy.deepcopy(v) for k, v in values.items()}
-                       if isinstance(values, dict) else copy.deepcopy(values))
-                for kind, values in data.items()}
-        self.cases.append((data, dict(requester._case_meta)))
+        data = {kind: _copied(values) for kind, values in data.items()}
+        self.cases.append((data, dict(requester._case_meta), None))
+
+    def record_derivatives(self, requester, data, metadata):
+        # the total derivatives of the case just captured (the driver records them after it)
+        if self.cases:
+            case = self.cases[-1]
+            self.cases[-1] = (case[0], case[1], (_copied(data), dict(metadata or {})))
 
 
 class ParallelEvaluation:
@@ -255,7 +270,11 @@ class ParallelEvaluation:
             self._owner[self._add_result(xs, *results[j])] = j % layout.n_models
 
     def _record_in_order(self, layout, base, count, cases):
-        """Record the gathered cases ``base .. base + count - 1`` on rank 0, in order."""
+        """Record the gathered cases ``base .. base + count - 1`` on rank 0, in order.
+
+        A case's total derivatives (option ``gradients``), from whichever rank evaluated
+        it, are recorded right after it, with its iteration coordinate.
+        """
         every = layout.world.gather(cases, root=0)
         if layout.world.Get_rank() != 0:
             return
@@ -264,10 +283,12 @@ class ParallelEvaluation:
             merged.update(part)
         name = self._get_name()
         for j in range(count):
-            data, meta = merged[j]
+            data, meta, derivatives = merged[j]
             self._case_meta = meta
             self._recording_iter.push((name, base + j))
             try:
                 self._rec_mgr.record_iteration(self, data, self._get_recorder_metadata(name))
+                if derivatives is not None:  # with the case's iteration coordinate
+                    self._rec_mgr.record_derivatives(self, *derivatives)
             finally:
                 self._recording_iter.pop()

@@ -58,7 +58,7 @@ class _Run:
     def __init__(self, layout, optimizer, bar):
         self.layout, self.optimizer, self.bar = layout, optimizer, bar
         self.states = {}  # sample index -> ModelState, for final_state="restore"
-        self.n_gradients = 0  # compute_totals calls of this run (evaluated and prior)
+        self.n_gradients = 0  # gradients of this run: evaluated (by any rank) and prior
 
 
 class SurrogateDriver(GradientEvaluation, ParallelEvaluation, Driver):
@@ -170,6 +170,7 @@ class SurrogateDriver(GradientEvaluation, ParallelEvaluation, Driver):
         """Tell the optimizer one evaluated sample (with its gradient); return its index."""
         run = self._run_state
         df, dc = (None, None) if grad is None else (grad[0][None], grad[1][None])
+        run.n_gradients += grad is not None
         i = int(run.optimizer.tell(xs[None], f[None], c[None], [ok], df=df, dc=dc)[0])
         if ok and self.options["final_state"] == "restore":
             self._keep_state(i)

@@ -28,6 +28,25 @@ def test_a_batch_of_8_on_2_ranks_records_8_cases_in_order_once(run):
     assert [rank["doe"]["evaluations_here"] for rank in out["ranks"]] == [4, 4]
 
 
+def test_every_ranks_derivatives_are_recorded_with_their_case(run):
+    _, out = run
+    ranks = [r["gradients"] for r in out["ranks"]]
+    r0 = ranks[0]
+    assert [r["evaluations_here"] for r in ranks] == [4, 4]
+    assert r0["n_gradients"] == 8 and r0["recorded_x"] == r0["x"]
+    assert all(d is not None for d in r0["recorded"])  # rank 1's 4 cases too
+    np.testing.assert_allclose([d[0] for d in r0["recorded"]], r0["df"], rtol=1e-14)
+    np.testing.assert_allclose([d[1] for d in r0["recorded"]], r0["dc"], rtol=1e-14)
+    # the analytic partials, not a copy of the recorded values: Branin's gradient at x
+    x = np.array(r0["x"])
+    h = x[:, 1] - 5.1 / (4 * np.pi**2) * x[:, 0] ** 2 + 5 / np.pi * x[:, 0] - 6
+    df0 = 2 * h * (-5.1 / (2 * np.pi**2) * x[:, 0] + 5 / np.pi) - 10 * (
+        1 - 1 / (8 * np.pi)) * np.sin(x[:, 0])
+    np.testing.assert_allclose(np.array(r0["df"])[:, 0], df0, rtol=1e-12)
+    for r in ranks:
+        assert r["df"] == r0["df"]
+
+
 def test_an_analysis_error_on_one_rank_fails_its_sample_and_not_the_batch(run):
     _, out = run
     r0 = out["ranks"][0]["doe"]

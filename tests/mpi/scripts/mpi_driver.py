@@ -25,6 +25,7 @@ class Branin(om.ExplicitComponent):
         self.add_input("x", np.zeros(2))
         self.add_output("f")
         self.add_output("g")
+        self.declare_partials("*", "x")  # used by the driver's option gradients only
 
     def compute(self, inputs, outputs):
         from mpi4py import MPI
@@ -39,6 +40,44 @@ class Branin(om.ExplicitComponent):
         outputs["f"] = ((x2 - 5.1 / (4 * np.pi**2) * x1**2 + 5 / np.pi * x1 - 6) ** 2
                         + 10 * (1 - 1 / (8 * np.pi)) * np.cos(x1) + 10)
         outputs["g"] = (x1 - 2.5) ** 2 + (x2 - 7.5) ** 2
+
+    def compute_partials(self, inputs, partials):
+        x1, x2 = inputs["x"]
+        h = x2 - 5.1 / (4 * np.pi**2) * x1**2 + 5 / np.pi * x1 - 6
+        partials["f", "x"] = [2 * h * (-5.1 / (2 * np.pi**2) * x1 + 5 / np.pi)
+                              - 10 * (1 - 1 / (8 * np.pi)) * np.sin(x1), 2 * h]
+        partials["g", "x"] = [2 * (x1 - 2.5), 2 * (x2 - 7.5)]
+
+
+def read_derivatives(path):
+    """The recorded total derivatives of each driver case (None where a case has none)."""
+    cases = om.CaseReader(str(path)).get_cases("driver", recurse=False)
+    out = []
+    for c in cases:
+        d = c.derivatives
+        out.append(None if d is None else [np.ravel(d["f", "x"]).tolist(),
+                                           np.ravel(d["g", "x"]).tolist()])
+    return out
+
+
+def gradients(mode, world, out):
+    """A batch of 8 with gradients on 2 ranks: every case recorded with its derivatives."""
+    from mpi4py import MPI
+
+    rec = out / f"{mode}_gradients.sql"
+    spread = {"evaluation_comm": world} if mode == "self" else {"procs_per_model": 1}
+    prob = problem(MPI.COMM_SELF if mode == "self" else world, rec, None, n_initial=8,
+                   max_evaluations=8, batch_size=4, gradients=True, gradient_model="none",
+                   **spread)
+    res = run(prob)
+    result = {"df": res.df[:, 0].tolist(), "dc": res.dc[:, 0].tolist(),
+              "x": res.x_model.tolist(), "n_gradients": res.n_gradients,
+              "evaluations_here": prob.model.branin.evaluations}
+    world.Barrier()
+    if world.Get_rank() == 0:
+        result["recorded"] = read_derivatives(rec)
+        result["recorded_x"] = [c["x"] for c in read_cases(rec)]
+    return result
 
 
 def problem(comm, recorder, fail_on=None, **driver_options):
@@ -142,6 +181,7 @@ def section(world, out_dir, mode):
     res = run(prob)
     result["unseeded"] = {"x": res.x_model.tolist(), "seed": res.seed,
                           "option": prob.driver.options["seed"]}
+    result["gradients"] = gradients(mode, world, out)
     if mode == "self":
         result["hierarchical"] = hierarchical(world)
     result["errors"] = errors(mode, world, out)
