@@ -1,16 +1,19 @@
 """Time one surrogate cycle: kriging fits for 17 variables x 161 samples plus the infill search.
 
 Usage: ``python benchmarks/bench_opt_cycle.py [--objectives 1] [--constraints 1]
-[--smt-predict] [--driver]``; prints JSON. One cycle is what the driver does between two
-batches (:class:`omffd.opt.infill_cycle.InfillCycle`): fit one kriging model per objective and
-per constraint, then the NSGA-II infill search, its SLSQP polish and the batch of 4 (kriging
-believer). Goals: one objective and one constraint <= 20 s; two objectives and two constraints
-<= 30 s, on the 2-core reference machine (SMT's KRG alone: 77 s with its default n_start=10 and
-threaded BLAS).
+[--smt-predict] [--fd-polish] [--driver]``; prints JSON. One cycle is what the driver does
+between two batches (:class:`omffd.opt.infill_cycle.InfillCycle`): fit one kriging model per
+objective and per constraint, then the NSGA-II infill search, its SLSQP polish and the batch of
+4 (kriging believer). Goals: one objective and one constraint <= 20 s; two objectives and two
+constraints <= 30 s, on the 2-core reference machine (SMT's KRG alone: 77 s with its default
+n_start=10 and threaded BLAS).
 
 ``--smt-predict`` predicts with SMT's ``predict_values``/``predict_variances`` instead of the
 NumPy predictor of the fitted parameters (the behaviour before 2026-12-24), for a before/after
-figure in one checkout. ``--driver`` times whole driver runs instead (a 9-variable quadratic
+figure in one checkout. ``--fd-polish`` makes the infill polish take forward differences of
+its criteria (the behaviour before the evening of 2026-12-24) instead of the kriging's exact
+derivatives; the JSON gives the time spent in the polish (``polish_s``) and its criterion
+calls apart. ``--driver`` times whole driver runs instead (a 9-variable quadratic
 with one constraint, ``--n-samples`` evaluations of which 81 initial, polish from the start)
 and prints the median fit, infill, evaluation and bookkeeping time per cycle, with and without
 the NumPy predictor.
@@ -25,7 +28,7 @@ import numpy as np
 import openmdao.api as om
 from smt.sampling_methods import LHS
 
-from omffd.opt import kriging_predictor
+from omffd.opt import infill, infill_cycle, kriging_predictor
 from omffd.opt.infill_cycle import InfillCycle
 from omffd.opt.sample_set import SampleSet
 from omffd.opt.surrogate_driver import SurrogateDriver
@@ -49,6 +52,26 @@ def smt_predict(on):
     if not hasattr(cls, "_from_smt"):
         cls._from_smt = cls.from_smt
     cls.from_smt = (lambda model: None) if on else cls._from_smt
+
+
+POLISH = {"s": 0.0, "calls": 0}
+
+
+def timed_polish(fd):
+    """Time the infill polish; with `fd`, forward differences instead of exact derivatives."""
+    if not hasattr(infill, "_local_minimize"):
+        infill._local_minimize, infill_cycle._exact = infill.local_minimize, (
+            infill_cycle._derivatives)
+
+    def local_minimize(*args, **kwargs):
+        t0 = time.perf_counter()
+        out = infill._local_minimize(*args, **kwargs)
+        POLISH["s"] += time.perf_counter() - t0
+        POLISH["calls"] += out[3]
+        return out
+
+    infill.local_minimize = local_minimize
+    infill_cycle._derivatives = (lambda sur, sur_c: None) if fd else infill_cycle._exact
 
 
 def driver_cycles(n_var, budget, n_start, on_smt):
@@ -88,7 +111,9 @@ def main():
     parser.add_argument("--batch", type=int, default=4)
     parser.add_argument("--smt-predict", action="store_true")
     parser.add_argument("--driver", action="store_true")
+    parser.add_argument("--fd-polish", action="store_true")
     args = parser.parse_args()
+    timed_polish(args.fd_polish)
     if args.driver:
         print(json.dumps([driver_cycles(args.n_var, args.n_samples, args.n_start, on)
                           for on in (True, False)], indent=2))
@@ -121,6 +146,8 @@ def main():
         "model": args.model, "n_start": args.n_start,
         "predict": "SMT" if args.smt_predict else "NumPy", "fit_s": cycle.timing["fit_time"],
         "infill_s": cycle.timing["infill_time"], "cycle_s": t_cycle,
+        "polish": "forward differences" if args.fd_polish else "exact derivatives",
+        "polish_s": POLISH["s"], "polish_criterion_calls": POLISH["calls"],
         "batch": int(front.x.shape[0]),
         "max_criterion": front.max_ei,
         "test_rmse_over_std": (np.sqrt(np.mean(err**2, axis=0))

@@ -18,6 +18,7 @@ __all__ = [
     "expected_improvement",
     "log1mexp",
     "log_expected_improvement",
+    "log_expected_improvement_gradient",
     "log_probability_of_feasibility",
     "probability_of_feasibility",
 ]
@@ -113,6 +114,45 @@ def log_expected_improvement(mean, std, f_min):
     with np.errstate(divide="ignore"):
         out[~pos] = np.log(np.maximum(f_min[~pos] - mean[~pos], 0.0))
     return out
+
+
+def log_expected_improvement_gradient(mean, std, f_min):
+    """Return the derivatives of :func:`log_expected_improvement` by `mean` and by `std`.
+
+    With ``z = (f_min - mean) / std`` and ``h(z) = z Phi(z) + phi(z)``,
+    ``d log EI / d mean = -Phi(z) / (std h(z))`` and ``d log EI / d std = phi(z) / (std
+    h(z))``, the ratios taken as differences of logarithms (no overflow for any ``z``).
+
+    Parameters
+    ----------
+    mean : array_like
+        Predicted mean.
+    std : array_like
+        Predicted standard deviation (>= 0), broadcast against `mean`.
+    f_min : float or array_like
+        The threshold.
+
+    Returns
+    -------
+    dmean, dstd : ndarray
+        The derivatives; 0 where ``std == 0`` or ``f_min`` is ``-inf``.
+
+    Examples
+    --------
+    >>> dm, ds = log_expected_improvement_gradient(0.0, 1.0, 0.0)  # z = 0: h = phi(0)
+    >>> round(float(dm), 6), round(float(ds), 6)  # -Phi(0) / phi(0), 1
+    (-1.253314, 1.0)
+    """
+    mean, std = _check(mean, std)
+    mean, std, f_min = np.broadcast_arrays(mean, std, np.asarray(f_min, dtype=float))
+    dmean, dstd = np.zeros(mean.shape), np.zeros(mean.shape)
+    pos = (std > 0) & np.isfinite(f_min)
+    s = std[pos]
+    z = (f_min[pos] - mean[pos]) / s
+    log_h = _log_h(z)
+    dmean[pos] = -np.exp(log_ndtr(z) - log_h) / s
+    dstd[pos] = np.exp(-0.5 * z**2 - _LOG_2PI_HALF - log_h) / s
+    return dmean, dstd
 
 
 def expected_improvement(mean, std, f_min):

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from omffd._messages import plain
-from omffd.opt.acquisition import log_expected_improvement
+from omffd.opt.acquisition import log_expected_improvement, log_expected_improvement_gradient
 from omffd.opt.candidates import infill_constraints, nearest_distance, pick_candidates
 from omffd.opt.dominance import constraint_violation
 from omffd.opt.genetic_algorithm import nsga2
@@ -96,11 +96,59 @@ def _objectives(predict, f_min, con_lower, con_upper, constraint_mode, pof_min, 
     return objectives
 
 
+def _criterion_derivatives(predict_derivatives, f_min, con_lower, con_upper, constraint_mode,
+                           pof_min, lower, span, u_failed, failure_radius, margin=0.0):
+    """Return ``j -> gradient(x) -> (obj, g, dobj, dg)`` of the criteria of `_objectives`.
+
+    Criterion 0 is the predicted mean, 1 ``-log EI`` (floored); ``g`` their infill
+    constraints in ``"mean"`` mode (the active side of each interval, `margin` standard
+    deviations inside it; the failure balls). None without `predict_derivatives` or in
+    ``"pof"`` mode (the polish then takes forward differences).
+    """
+    if predict_derivatives is None or constraint_mode != "mean":
+        return None
+
+    def constraints(x, cm, cs, dcm, dcs):
+        n = x.shape[0]
+        cols, dcols = [np.zeros((n, 0))], [np.zeros((n, 0, x.shape[1]))]
+        if cm.shape[1]:
+            lo, hi = con_lower - cm + margin * cs, cm + margin * cs - con_upper
+            use_hi = hi >= lo
+            cols.append(np.where(use_hi, hi, lo))
+            dcols.append(np.where(use_hi[..., None], dcm, -dcm) + margin * dcs)
+        if u_failed.shape[0]:
+            diff = (x - lower) / span
+            diff = diff[:, None, :] - u_failed[None, :, :]
+            dist = np.linalg.norm(diff, axis=2)
+            k = np.argmin(dist, axis=1)
+            near, d_near = dist[np.arange(n), k], diff[np.arange(n), k]
+            cols.append((failure_radius - near)[:, None])
+            dcols.append((-d_near / np.maximum(near, 1e-300)[:, None] / span)[:, None, :])
+        return np.hstack(cols), np.concatenate(dcols, axis=1)
+
+    def derivatives(j):
+        def gradient(x):
+            fm, fs, cm, cs, dfm, dfs, dcm, dcs = predict_derivatives(x)
+            g, dg = constraints(x, cm, cs, dcm, dcs)
+            if j == 0:
+                return fm, g, dfm, dg
+            lei = log_expected_improvement(fm, fs, f_min)
+            dm, ds = log_expected_improvement_gradient(fm, fs, f_min)
+            dlei = np.where((lei > _LOG_FLOOR)[:, None], dm[:, None] * dfm + ds[:, None] * dfs,
+                            0.0)
+            return -np.maximum(lei, _LOG_FLOOR), g, -dlei, dg
+
+        return gradient
+
+    return derivatives
+
+
 def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower=None,
                   con_upper=None, constraint_mode="mean", pof_min=0.1, x_failed=None,
                   failure_radius=0.05, min_distance=1e-3, pop_size=100, n_generations=100,
                   seed=None, initial_population=None, believe=None, believer_std_ratio=0.3,
-                  n_polish=0, believer_rule="mean", batch_floor=0.0, search_box=None):
+                  n_polish=0, believer_rule="mean", batch_floor=0.0, search_box=None,
+                  predict_derivatives=None):
     """Find a batch of new sample points by NSGA-II over (predicted objective, EI).
 
     Parameters
@@ -171,6 +219,11 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         ``log EI`` (plus ``log PoF``) polished from the `n_polish` population members of
         largest EI (a multistart as in egobox). A polished point that comes within
         `min_distance` of a sample is dropped (the GA's points take its place).
+    predict_derivatives : callable, optional
+        ``predict_derivatives(x) -> (f_mean, f_std, c_mean, c_std, df_mean, df_std, dc_mean,
+        dc_std)``: `predict`'s values and their derivatives by ``x``, shapes as `predict`'s
+        plus (n, n_var) and (n, n_con, n_var). Given (and in ``"mean"`` constraint mode), the
+        polish uses these exact derivatives of its criteria instead of forward differences.
 
     Returns
     -------
@@ -206,7 +259,9 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
     order = front[np.argsort(res.f[front, 0], kind="stable")]
     polished, best_lei = _polished(_objectives(predict, f_min, *settings, margin=_POLISH_MARGIN),
                                    res, order, initial_population, n_polish, lower, upper,
-                                   taken_u, min_distance, batch_size, box)
+                                   taken_u, min_distance, batch_size, box,
+                                   _criterion_derivatives(predict_derivatives, f_min, *settings,
+                                                          margin=_POLISH_MARGIN))
     k_front = max((1 if believe is not None else batch_size) - len(polished), 0)
     taken_p = np.vstack([taken_u, (polished.reshape(-1, lower.size) - lower) / span])
     picked = pick_candidates(order, cand_u, taken_p, k_front, min_distance)
@@ -281,11 +336,13 @@ def _search_box(search_box, lower, upper):
 
 
 def _polished(objectives, res, order, initial_population, n_polish, lower, upper, taken_u,
-              min_distance, batch_size, box):
+              min_distance, batch_size, box, derivatives=None):
     """Return the polished least-mean and largest-EI points (see `n_polish`), and log EI.
 
     Returns ``(points (k, n_var), best log EI among the feasible polished points)``, ``k``
     0 to 2; each point keeps `min_distance` from the samples and from the other.
+    `derivatives` (``j -> gradient`` of criterion ``j``, see :func:`_criterion_derivatives`)
+    gives SLSQP the exact derivatives.
     """
     empty = np.zeros((0, lower.size))
     if not n_polish or order.size == 0:
@@ -305,7 +362,8 @@ def _polished(objectives, res, order, initial_population, n_polish, lower, upper
             f, g = objectives(x)
             return f[:, j], g
 
-        x, obj, g, _ = local_minimize(crit, np.clip(x0, *box), *box, max_iter=30)
+        x, obj, g, _ = local_minimize(crit, np.clip(x0, *box), *box, max_iter=30,
+                                      gradient=None if derivatives is None else derivatives(j))
         ok = np.all(g <= _POLISH_TOL, axis=1)
         if j == 1 and ok.any():
             best_lei = max(best_lei, float(-obj[ok].min()))

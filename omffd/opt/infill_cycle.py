@@ -239,7 +239,8 @@ class InfillCycle:
                                  batch_floor=opts["batch_floor"],
                                  search_box=TrustRegion().search_box(
                                      s.cycle, f, feas & ok, s.x, lay.lower, lay.upper)
-                                 if opts["trust_region"] else None, **kwargs)
+                                 if opts["trust_region"] else None,
+                                 predict_derivatives=_derivatives(sur, sur_c), **kwargs)
         pareto = s.pareto(lay.con_lower, lay.con_upper, opts["feasibility_tol"])
         seeds = pareto if pareto.size else np.argsort(viol)[:10]
         return pareto_infill_search(predict, lay.lower, lay.upper, s.f[pareto], ref, s.x,
@@ -269,6 +270,28 @@ class InfillCycle:
             return predict_b
 
         return believe
+
+
+def _derivatives(sur, sur_c):
+    """Return the exact ``predict_derivatives`` of one objective's models, or None.
+
+    None unless every model is a :class:`KrigingSurrogate` predicted in NumPy (not a GEK,
+    not ``KPLS``): the polish then takes forward differences.
+    """
+    models = [sur] + ([] if sur_c is None else [sur_c])
+    if not all(isinstance(m, KrigingSurrogate) and m.has_derivatives for m in models):
+        return None
+
+    def predict_derivatives(x):
+        fm, fs, dfm, dfs = sur.predict_derivatives(x)
+        if sur_c is None:
+            n, d = x.shape
+            return (fm[:, 0], fs[:, 0], np.zeros((n, 0)), np.zeros((n, 0)), dfm[:, 0],
+                    dfs[:, 0], np.zeros((n, 0, d)), np.zeros((n, 0, d)))
+        cm, cs, dcm, dcs = sur_c.predict_derivatives(x)
+        return fm[:, 0], fs[:, 0], cm, cs, dfm[:, 0], dfs[:, 0], dcm, dcs
+
+    return predict_derivatives
 
 
 def _first_column(predict_b):

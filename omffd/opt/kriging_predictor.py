@@ -6,7 +6,9 @@ the infill search's local polish makes thousands of. :class:`KrigingPredictor` r
 parameters once -- the correlation hyperparameters ``theta``, the regression weights ``beta``,
 ``gamma = R^-1 (y - F beta)``, the Cholesky factor ``C`` of the correlation matrix and SMT's
 normalization of the inputs and outputs -- and returns the same mean and variance (the ordinary
-kriging predictor and its mean squared error) from one pass over the distances.
+kriging predictor and its mean squared error) from one pass over the distances, and with
+:meth:`KrigingPredictor.predict_derivatives` their exact derivatives by the inputs (for the
+infill polish's SLSQP).
 
 Supported: SMT's ``KRG`` (not its subclasses) on continuous variables without noise
 estimation, with the constant trend and the correlations ``squar_exp``, ``abs_exp``,
@@ -134,6 +136,61 @@ class KrigingPredictor:
         u = (self.ft @ rt - 1.0) / self.g
         var = self.sigma2 * (1.0 - np.einsum("ij,ij->j", rt, rt) + u**2)
         return mean, np.maximum(var, 0.0)
+
+    def _kernel_gradient(self, d):
+        """Correlations (n, nt) of signed differences `d` (n, nt, nx) and their x-gradient."""
+        sign = np.sign(d)
+        if self.corr in ("matern52", "matern32"):
+            ll = self.theta * np.abs(d)
+            if self.corr == "matern52":
+                c5 = np.sqrt(5.0)
+                poly = 1.0 + c5 * ll + 5.0 / 3.0 * ll**2
+                dlog = (c5 + 10.0 / 3.0 * ll) / poly - c5
+            else:
+                c3 = np.sqrt(3.0)
+                poly = 1.0 + c3 * ll
+                dlog = c3 / poly - c3
+            r = poly.prod(axis=-1) * np.exp(-(c5 if self.corr == "matern52" else c3)
+                                            * ll.sum(axis=-1))
+            return r, r[..., None] * dlog * self.theta * sign
+        p, ad = self.power, np.abs(d)
+        r = np.exp(-((ad**2 if p == 2.0 else ad**p) @ self.theta))
+        dd = 2.0 * d if p == 2.0 else p * ad ** (p - 1.0) * sign
+        return r, -r[..., None] * self.theta * dd
+
+    def predict_derivatives(self, x):
+        """Return the kriging mean and variance at `x` and their gradients.
+
+        Parameters
+        ----------
+        x : (n, nx) array_like
+            Points in the model's input space.
+
+        Returns
+        -------
+        mean, var : (n,) ndarray
+            As :meth:`predict`.
+        dmean, dvar : (n, nx) ndarray
+            Their derivatives with respect to `x` (the variance's is 0 where it is clipped
+            at 0; ``abs_exp`` and ``pow_exp`` with a power of 1 are not differentiable at a
+            sample, where the one-sided mean of the two slopes is returned).
+        """
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        n, (nt, nx) = x.shape[0], self.x_train.shape
+        d = ((x - self.x_offset) / self.x_scale)[:, None, :] - self.x_train[None, :, :]
+        r, dr = self._kernel_gradient(d)
+        dr = dr / self.x_scale
+        mean = self.y_mean + self.y_std * (self.beta + r @ self.gamma)
+        dmean = self.y_std * np.einsum("itk,t->ik", dr, self.gamma)
+        both = solve_triangular(self.chol, np.hstack([r.T, dr.transpose(1, 0, 2).reshape(
+            nt, n * nx)]), lower=True, check_finite=False)
+        rt, drt = both[:, :n], both[:, n:].reshape(nt, n, nx)
+        u = (self.ft @ rt - 1.0) / self.g
+        du = np.einsum("t,tik->ik", self.ft, drt) / self.g
+        var = self.sigma2 * (1.0 - np.einsum("ij,ij->j", rt, rt) + u**2)
+        dvar = self.sigma2 * (-2.0 * np.einsum("ti,tik->ik", rt, drt) + 2.0 * u[:, None] * du)
+        dvar[var <= 0.0] = 0.0
+        return mean, np.maximum(var, 0.0), dmean, dvar
 
     def covariance(self, x):
         """Return the posterior covariance between the points `x`.

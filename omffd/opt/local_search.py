@@ -6,7 +6,8 @@ boundaries but rarely reach them. :func:`local_minimize` polishes a few of them 
 SLSQP in the unit cube of the design space: the bounds are met exactly and a constraint is
 followed along its boundary. The criterion is vectorized over points (a kriging prediction
 costs about as much for ``n_var + 1`` points as for one), so each gradient is a forward
-difference computed in one call of the criterion.
+difference computed in one call of the criterion -- or, where the caller has them (argument
+``gradient``: the kriging's own derivatives), the exact derivatives at one point.
 """
 
 import numpy as np
@@ -29,15 +30,25 @@ def _to_design(u, lower, upper):
 
 
 class _Memo:
-    """Values and forward-difference gradients of ``func`` at the last point (unit cube)."""
+    """Values and unit-cube gradients at the last point (forward differences or `gradient`)."""
 
-    def __init__(self, func, lower, upper):
-        self.func, self.lower, self.upper = func, lower, upper
+    def __init__(self, func, lower, upper, gradient=None):
+        self.func, self.lower, self.upper, self.gradient = func, lower, upper, gradient
         self.key = None
         self.n_calls = 0
 
     def at(self, u):
         key = u.tobytes()
+        if key != self.key and self.gradient is not None:
+            obj, g, dobj, dg = self.gradient(_to_design(u[None], self.lower, self.upper))
+            span = self.upper - self.lower
+            g = np.asarray(g, dtype=float).reshape(1, -1)
+            dg = np.asarray(dg, dtype=float).reshape(1, g.shape[1], u.size)
+            self.n_calls += 1
+            self.value = (float(np.ravel(obj)[0]), g[0])
+            self.grad = np.asarray(dobj, dtype=float).reshape(u.size) * span, dg[0].T * span[
+                :, None]
+            self.key = key
         if key != self.key:
             n = u.size
             sign = np.where(u + _STEP <= 1.0, 1.0, -1.0)
@@ -54,7 +65,7 @@ class _Memo:
 
 
 def local_minimize(func, x_starts, lower, upper, max_iter=40, tol=1e-9,
-                   feasibility_tol=1e-8):
+                   feasibility_tol=1e-8, gradient=None):
     """Minimize ``func`` subject to ``g <= 0`` and the bounds, from each start (SLSQP).
 
     Parameters
@@ -74,6 +85,10 @@ def local_minimize(func, x_starts, lower, upper, max_iter=40, tol=1e-9,
     feasibility_tol : float
         Constraint violation accepted at an end point (SLSQP ends on an active constraint's
         boundary, on either side of it).
+    gradient : callable, optional
+        ``gradient(x) -> (obj, g, dobj, dg)``: ``func``'s values with their derivatives by
+        ``x``, shapes (n,), (n, n_g), (n, n_var), (n, n_g, n_var); used at one point per
+        call instead of ``func``'s forward differences (``func`` is then not called).
 
     Returns
     -------
@@ -85,7 +100,7 @@ def local_minimize(func, x_starts, lower, upper, max_iter=40, tol=1e-9,
     g : (k, n_g) ndarray
         Constraints at `x`.
     n_calls : int
-        Calls of ``func`` (each on ``n_var + 1`` points).
+        Calls of ``func`` (each on ``n_var + 1`` points), or of ``gradient`` (one point).
 
     Examples
     --------
@@ -111,7 +126,7 @@ def local_minimize(func, x_starts, lower, upper, max_iter=40, tol=1e-9,
         raise ValueError("`x_starts` must be finite.")
     if not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
         raise ValueError(f"`max_iter` must be an integer >= 1, got {plain(max_iter)}.")
-    memo = _Memo(func, lower, upper)
+    memo = _Memo(func, lower, upper, gradient)
     xs, objs, gs = [], [], []
     for x0 in x_starts:
         u0 = np.clip((x0 - lower) / span, 0.0, 1.0)

@@ -275,6 +275,46 @@ class KrigingSurrogate:
             mean = mean + np.einsum("rqn,qr->nr", solved, shift)
         return mean, np.sqrt(np.maximum(var, 0.0)).T
 
+    @property
+    def has_derivatives(self):
+        """Whether :meth:`predict_derivatives` is available: every response in NumPy (bool)."""
+        return bool(self._predictors) and all(p is not None for p in self._predictors)
+
+    def predict_derivatives(self, x):
+        """Predict every response at `x` with the gradients of its mean and deviation.
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Points to predict at.
+
+        Returns
+        -------
+        mean, std : (n, n_resp) ndarray
+            As :meth:`predict`.
+        dmean, dstd : (n, n_resp, n_var) ndarray
+            Their derivatives with respect to `x` (``dstd`` is 0 where ``std`` is 0).
+
+        Raises
+        ------
+        ValueError
+            If a response is predicted by SMT (``has_derivatives`` is False, e.g. ``KPLS``).
+        """
+        if not self.has_derivatives:
+            raise ValueError("`predict_derivatives` needs every response predicted in NumPy "
+                             "(KRG with a supported kernel); see `has_derivatives`.")
+        u = self.to_unit(np.atleast_2d(x))
+        with _one_thread():
+            parts = [pred.predict_derivatives(u) for pred in self._predictors]
+        mean, var = (np.stack([p[k] for p in parts], axis=1) for k in (0, 1))
+        dmean, dvar = (np.stack([p[k] for p in parts], axis=1) for k in (2, 3))
+        span, ys = self.upper - self.lower, self._y_std[None, :, None]
+        sd = np.sqrt(var)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dstd = np.where(sd[..., None] > 0, dvar / (2.0 * sd[..., None]), 0.0)
+        return (mean * self._y_std + self._y_mean, sd * self._y_std, dmean * ys / span,
+                dstd * ys / span)
+
     def predict(self, x):
         """Predict every response at `x`.
 
