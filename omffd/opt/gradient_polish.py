@@ -57,7 +57,7 @@ class GradientPolish:
     max_iter : int
         SLSQP iterations at most.
     feasibility_tol : float
-        Constraint violation accepted for :attr:`best_x`.
+        Constraint violation accepted for ``best_x``.
 
     Attributes
     ----------

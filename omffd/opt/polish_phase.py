@@ -41,8 +41,13 @@ class PolishPhase:
     space : OptimizerSpace
         Bounds and constraint intervals (the optimizer's space).
     options : dict
-        The optimizer's options (``gradient_polish``, ``polish_stall``,
+        The optimizer's options (``gradient_polish``, ``polish_stall``, ``gradients``,
         ``feasibility_tol``, ``max_evaluations``).
+
+    Raises
+    ------
+    ValueError
+        If ``gradient_polish`` is on without ``gradients`` or with several objectives.
     label : str
         Text in front of the log lines.
     logger : logging.Logger, optional
@@ -61,7 +66,8 @@ class PolishPhase:
     >>> from omffd.opt.sample_set import SampleSet
     >>> space = OptimizerSpace([0.0], [1.0], 1, [], [])
     >>> phase = PolishPhase(space, {"gradient_polish": 0.5, "polish_stall": None,
-    ...                             "feasibility_tol": 1e-6, "max_evaluations": 6})
+    ...                             "gradients": True, "feasibility_tol": 1e-6,
+    ...                             "max_evaluations": 6})
     >>> s = SampleSet(1, 0)
     >>> for x in (0.1, 0.5, 0.9):
     ...     s.add([x], (x - 0.3) ** 2, [], True, "evaluated", 0, df=[2.0 * (x - 0.3)])
@@ -70,6 +76,11 @@ class PolishPhase:
     """
 
     def __init__(self, space, options, label="SurrogateOptimizer", logger=None):
+        if options["gradient_polish"] > 0 and not (options.get("gradients")
+                                                   and space.n_obj == 1):
+            raise ValueError("Option `gradient_polish` needs `gradients=True` and one "
+                             f"objective, got gradients={options.get('gradients')} and "
+                             f"{space.n_obj} objectives.")
         self.space, self.options, self.label = space, options, label
         self._log = logger or _logger
         self.starts, self.polish = [], None

@@ -81,6 +81,41 @@ class SampleSet:
         """Return the number of samples."""
         return self.x.shape[0]
 
+    def rows(self, X, F, C=None, ok=None, df=None, dc=None):
+        """Return the points and responses given for this set, checked, one tuple per point.
+
+        Parameters
+        ----------
+        X, F, C : (k, n_var), (k,) or (k, n_obj), (k, n_con) array_like
+            The points, objectives and constraints (`C` may be None without constraints).
+        ok : (k,) array_like of bool, optional
+            Success flags (default all True; :meth:`add` fails non-finite responses).
+        df, dc : (k, n_obj, n_var), (k, n_con, n_var) array_like, optional
+            Derivatives.
+
+        Returns
+        -------
+        list of tuple
+            ``(x, f, c, ok, df, dc)`` per point (``df``/``dc`` None where not given), all
+            checked before the first is returned.
+        """
+        X = np.asarray(X, dtype=float).reshape(-1, self.n_var)
+        k = X.shape[0]
+        F = np.asarray(F, dtype=float)
+        if F.size != k * self.n_obj:
+            raise ValueError(f"`F` must hold {self.n_obj} value(s) for each of the {k} points, "
+                             f"got shape {F.shape}.")
+        C = np.zeros((k, 0)) if C is None and self.n_con == 0 else np.asarray(C, dtype=float)
+        if C.size != k * self.n_con:
+            raise ValueError(f"`C` must have shape ({k}, {self.n_con}), got {C.shape}.")
+        ok = np.ones(k, bool) if ok is None else np.asarray(ok, dtype=bool).reshape(k)
+        F, C = F.reshape(k, self.n_obj), C.reshape(k, self.n_con)
+        grads = [None if g is None else np.asarray(g, dtype=float) for g in (df, dc)]
+        if any(g is not None and g.shape[:1] != (k,) for g in grads):
+            raise ValueError(f"`df` and `dc` must have one row per point ({k}).")
+        return [(X[i], F[i], C[i], ok[i], *(None if g is None else g[i] for g in grads))
+                for i in range(k)]
+
     def add(self, x, f, c, success, source, cycle, df=None, dc=None):
         """Append one sample; a sample with a non-finite response is marked failed.
 

@@ -12,10 +12,9 @@ The samples of an earlier run (:meth:`SurrogateOptimizer.resume`) are replayed: 
 proposed again is taken from them, not asked, so with the same seed and options the run
 proposes and fits exactly what an uninterrupted run would.
 
-With the model's derivatives (option ``gradients``), option ``gradient_polish`` ends the run
-with SLSQP on the model itself from the best feasible sample (:class:`PolishPhase`): one point
-per ask, each a sample like any other (one cycle and one history entry each, ``"phase":
-"polish"``), replayed like the infill points.
+With the model's derivatives, option ``gradient_polish`` ends the run with SLSQP on the model
+from the best feasible sample (:class:`~omffd.opt.polish_phase.PolishPhase`): one point per
+ask, each a sample (one cycle and history entry each, ``"phase": "polish"``), replayed too.
 """
 
 import logging
@@ -116,35 +115,11 @@ class SurrogateOptimizer:
         self.front = self.surrogate = None
         self._pool = RestartPool(SampleSet(lower.size, n_con, n_obj))
         self._infill = InfillCycle(self.space, opts)
-        if opts["gradient_polish"] > 0 and not (opts["gradients"] and n_obj == 1):
-            raise ValueError("Option `gradient_polish` needs `gradients=True` and one "
-                             f"objective, got gradients={opts['gradients']} and {n_obj} "
-                             "objectives.")
         self.polish = PolishPhase(space, opts, label, self._log)
         self._queue, self._points = [], None  # the batch asked: RestartPool.queue's steps
         self._batch = None  # (t0, t1, timing, phase) of the cycle asked, for its history
 
     # ------------------------------------------------------------------ samples given
-    def _rows(self, X, F, C, ok, df=None, dc=None):
-        """Yield ``(x, f, c, ok, df, dc)`` of each point, all checked before the first."""
-        s = self.samples
-        X = np.asarray(X, dtype=float).reshape(-1, s.n_var)
-        k = X.shape[0]
-        F = np.asarray(F, dtype=float)
-        if F.size != k * s.n_obj:
-            raise ValueError(f"`F` must hold {s.n_obj} value(s) for each of the {k} points, "
-                             f"got shape {F.shape}.")
-        C = np.zeros((k, 0)) if C is None and s.n_con == 0 else np.asarray(C, dtype=float)
-        if C.size != k * s.n_con:
-            raise ValueError(f"`C` must have shape ({k}, {s.n_con}), got {C.shape}.")
-        ok = np.ones(k, bool) if ok is None else np.asarray(ok, dtype=bool).reshape(k)
-        F, C = F.reshape(k, s.n_obj), C.reshape(k, s.n_con)
-        grads = [None if g is None else np.asarray(g, dtype=float) for g in (df, dc)]
-        if any(g is not None and g.shape[:1] != (k,) for g in grads):
-            raise ValueError(f"`df` and `dc` must have one row per point ({k}).")
-        for i in range(k):
-            yield X[i], F[i], C[i], ok[i], *(None if g is None else g[i] for g in grads)
-
     def add_prior(self, X, F, C=None, ok=None, df=None, dc=None):
         """Add samples known beforehand (e.g. a coarser level's): not counted in the budget.
 
@@ -153,7 +128,7 @@ class SurrogateOptimizer:
         X, F, C, ok, df, dc
             As in :meth:`tell`.
         """
-        for x, f, c, good, gf, gc in list(self._rows(X, F, C, ok, df, dc)):
+        for x, f, c, good, gf, gc in list(self.samples.rows(X, F, C, ok, df, dc)):
             self.samples.add(x, f, c, good, "prior", -1, df=gf, dc=gc)
 
     def resume(self, X, F, C=None, ok=None, df=None, dc=None):
@@ -169,7 +144,7 @@ class SurrogateOptimizer:
         """
         if self.cycle >= 0:
             raise ValueError("`resume` must come before the first `ask`.")
-        for x, f, c, good, gf, gc in list(self._rows(X, F, C, ok, df, dc)):
+        for x, f, c, good, gf, gc in list(self.samples.rows(X, F, C, ok, df, dc)):
             self._pool.samples.add(x, f, c, good, "restart", -1, df=gf, dc=gc)
         self._pool = RestartPool(self._pool.samples)
 
@@ -243,7 +218,7 @@ class SurrogateOptimizer:
             The sample index of each point.
         """
         idx = []
-        for x, f, c, good, gf, gc in list(self._rows(X, F, C, ok, df, dc)):
+        for x, f, c, good, gf, gc in list(self.samples.rows(X, F, C, ok, df, dc)):
             if self._queue and self._queue[0][0] == "evaluate":
                 self._queue.pop(0)
             self._record(x, f, c, good, "evaluated", gf, gc)
