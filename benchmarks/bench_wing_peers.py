@@ -20,8 +20,15 @@ on the fine problem from the trimmed baseline. In CFD an adjoint (a gradient) co
 flow solve: the table gives the best feasible CD both per function evaluation (after 241) and
 per cost in function + gradient evaluations (after a cost of 241, and at the end).
 
-Usage: ``python benchmarks/bench_wing_peers.py [--seeds 0 1 2] [--budget 161]
-[--hierarchical [--methods ...] [--gek-max-gradients 40]] [--verbose] [--json out.json]``.
+The rows give the best feasible CD per function evaluation and, where the driver computes
+gradients, per function + gradient cost; ``--options`` (a JSON dict of driver options, e.g.
+``'{"gradients": true, "gek_max_gradients": 40, "gradient_polish": 0.25}'``) sets the
+driver of the ``omffd`` rows, and with ``--hierarchical`` both levels of the gradient rows
+(``--fine-options`` the fine level's on top); ``--label`` names those rows.
+
+Usage: ``python benchmarks/bench_wing_peers.py [--seeds 0 1 2] [--budget 161] [--options
+JSON] [--label TEXT] [--hierarchical [--methods ...] [--gek-max-gradients 40]
+[--fine-options JSON]] [--verbose] [--json out.json]``.
 egobox is a benchmark-only dependency (the ``dev`` extra). The coarse rows take about 2 x 1-2
 min per seed on two cores, the hierarchical rows 13-25 min each at a load of 16-20 (the
 gradient-enhanced fits; the uncapped GEK of the fine level far longer).
