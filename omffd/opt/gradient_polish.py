@@ -17,7 +17,9 @@ SLSQP works in the unit cube of the design space, on the objective less its valu
 divided by `f_scale`; its tolerance ``ftol`` is 1e-12 of that scale, so in practice the
 polish ends on SLSQP's own convergence or when the caller stops it. A failed evaluation, a
 non-finite value or a missing derivative ends the polish (SLSQP has no use for them): the
-caller goes on with its own search.
+caller goes on with its own search. A polish left in the middle (the caller stops asking, an
+exception) keeps its worker waiting; it is a daemon thread, which does not keep the
+interpreter alive, and :meth:`GradientPolish.stop` ends it.
 """
 
 import queue
