@@ -122,7 +122,8 @@ def add_parser(subparsers):
     wing.add_argument("--gradients", action="store_true",
                       help="the surrogate levels also use the model's total derivatives "
                            "(gradient-enhanced kriging; the mapped coarse samples get their "
-                           "fine-space gradients)")
+                           "fine-space gradients; each level ends with SLSQP on the model from "
+                           "its best sample, counted in its budget)")
     wing.set_defaults(func=run)
     return wing
 

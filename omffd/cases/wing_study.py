@@ -54,6 +54,12 @@ CL_MIN = 0.5
 CL_TOL = 1e-6
 #: Constraint sets: the design team's (spar thickness, leading-edge radius) or the paper's.
 CONSTRAINT_SETS = ("design", "paper")
+#: Driver options of each surrogate level with ``gradients``: the derivatives the GEK fits
+#: (those nearest the incumbent) and the share of the infill budget left to SLSQP on the
+#: model from the best sample (the coarse level's last 20 of 80, the fine level's last 40):
+#: the settings measured in docs/wing.rst.
+GRADIENT_OPTIONS = {"coarse": {"gek_max_gradients": 80, "gradient_polish": 0.25},
+                    "fine": {"gek_max_gradients": 80, "gradient_polish": 0.5}}
 #: How the surrogate levels see the design constraints: the outputs of the wing model they
 #: constrain (every station's ratio, one kriging model each; the smooth aggregates; the
 #: smallest ratios).
@@ -125,8 +131,9 @@ class WingStudy:
         and written to ``fine_pilots.md``.
     gradients : bool
         The surrogate levels also compute the model's total derivatives at every sample (and
-        the fine level at every mapped coarse sample) and fit gradient-enhanced kriging (the
-        driver's option ``gradients``).
+        the fine level at every mapped coarse sample), fit gradient-enhanced kriging (the
+        driver's option ``gradients``) and end with a gradient-based polish of their best
+        sample on the model itself (:data:`GRADIENT_OPTIONS`).
     surrogate_constraints : {"station", "ks", "min"}
         What the surrogate levels constrain with the design constraint set: every station's
         ratio (``"station"``, the default: 21 kriging models, one per ratio), the
@@ -196,7 +203,8 @@ class WingStudy:
             batch_size=budget.batch_size, n_start=budget.n_start,
             infill_pop_size=budget.infill_pop_size,
             infill_generations=budget.infill_generations, sobol_samples=budget.sobol_samples,
-            seed=self.seed, gradients=self.gradients, **options)
+            seed=self.seed, gradients=self.gradients,
+            **(GRADIENT_OPTIONS[level] if self.gradients else {}), **options)
         driver.options["progress"] = self.progress
         driver.options["progress_label"] = level
         path, previous = self.folder.new_recorder(level)

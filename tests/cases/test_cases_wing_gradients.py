@@ -11,6 +11,10 @@ def test_wing_study_passes_gradients_to_both_levels(tmp_path, gradients):
     study = WingStudy(tmp_path / "run", "quick", gradients=gradients, reference=False)
     assert study.build_coarse().driver.options["gradients"] is gradients
     assert study.build_fine().driver.options["gradients"] is gradients
+    # with gradients each level ends with the polish on the model (none without)
+    polish = [study.build_coarse().driver.options["gradient_polish"],
+              study.build_fine().driver.options["gradient_polish"]]
+    assert polish == ([0.25, 0.5] if gradients else [0.0, 0.0])
 
 
 def test_cli_wing_help_names_the_gradients_flag(capsys):
