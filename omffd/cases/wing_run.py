@@ -28,8 +28,10 @@ spar thickness (15 % and 65 % chord) must stay at least the baseline's and the l
 radius at least 90 % of it (--constraints design); --constraints paper holds the volume only.
 --levels adaptive lets the coarse level's significance (Sobol indices of its kriging model)
 choose the fine level's 8 new variables among the x and z displacements of leading- and
-trailing-edge pilots at 30, 50, 60, 70, 80 and 90 % span, instead of the 60 % and 80 % pilots
-(the choice and every candidate's score go to fine_pilots.md).
+trailing-edge pilots at 30, 50, 60, 70, 80 and 90 % span, instead of the 60 % and 80 % pilots,
+no two pilots of one edge and direction closer in span than the lattice's layers (on the
+DLR-F4's lattice that leaves the 60 % and 80 % pilots; the choice, every candidate's score and
+why each skipped one was skipped go to fine_pilots.md).
 
 Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations) and times
 measured on a shared two-core machine (load average in brackets):
@@ -50,7 +52,7 @@ measured on a shared two-core machine (load average in brackets):
 
 _EPILOG = """\
 The results folder (--out) receives: table3.md and table3.csv (the Table 3 analog),
-fine_pilots.md (with --levels adaptive: the candidates' scores and the chosen ones),
+fine_pilots.md (with --levels adaptive: the candidates' scores, the chosen and the skipped),
 fig21_history.png, fig22_planform.png, fig24_loading.png, distributions.png and planform.md
 (t/c, sweep and edge smoothness of every design), surfaces/*.vtu (the deformed wing
 of every design in the table, for ParaView), the OpenMDAO recorder files (coarse.<k>.sql,

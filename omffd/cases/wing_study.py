@@ -119,7 +119,8 @@ class WingStudy:
     levels : {"human", "adaptive"}
         ``"human"``: the fine level adds the pilots at 60 % and 80 % span, the paper's user's
         choice; ``"adaptive"``: as many variables (8), chosen when the coarse level ends by
-        its Sobol indices (:class:`~omffd.cases.wing_adaptive.AdaptivePilots`; the budget's
+        its Sobol indices, no two pilots of one edge and direction closer in span than the
+        lattice's layers (:class:`~omffd.cases.wing_adaptive.AdaptivePilots`; the budget's
         ``sobol_samples`` must not be 0). Then ``study.fine`` becomes that level and
         ``study.adaptive`` (else None) the choice, kept in ``run.json`` (a restart reuses it)
         and written to ``fine_pilots.md``.
@@ -273,8 +274,9 @@ class WingStudy:
         if self.manifest.get("adaptive") is not None:      # a restart keeps its choice
             choice = AdaptivePilots.from_dict(self.manifest["adaptive"])
         else:
-            choice = AdaptivePilots.choose(coarse_result.sobol, self.coarse.stations,
-                                           n_select=4 * len(FINE_STATIONS))
+            choice = AdaptivePilots.choose(
+                coarse_result.sobol, self.coarse.stations, n_select=4 * len(FINE_STATIONS),
+                min_spacing=AdaptivePilots.layer_spacing(self.coarse))
             self.manifest["adaptive"] = choice.as_dict()
             self.folder.save()
         self.adaptive, (self.fine, fine_map) = choice, self.coarse.refine(

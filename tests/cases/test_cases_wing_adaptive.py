@@ -56,7 +56,8 @@ def test_a_known_choice_from_a_hand_made_significance():
     assert stations.tolist() == [0.3, 0.5, 0.6, 0.7, 0.8, 0.9]
     assert free.sum() == 8 and free[:, 0, 0].tolist() == [True, True, True, True, False, False]
     assert free[:, 1, 1].tolist() == [False, False, True, True, True, True]
-    assert choice.markdown().splitlines()[6] == "| TE 90% z | 0.4217 | yes |"
+    assert choice.markdown().splitlines()[6] == "| TE 90% z | 0.4217 | yes |  |"
+    assert choice.skipped == {} and choice.min_spacing == 0.0      # no spacing rule asked
 
 
 def test_negative_estimates_count_as_zero_and_the_first_order_indices_do_not_score():
@@ -82,6 +83,59 @@ def test_choice_survives_the_manifest_and_refines_the_wing(levels):
     assert sorted(fine.names[coarse.n_dv:]) == sorted(choice.chosen)
 
 
+def test_spacing_rule_skips_the_pilots_the_unspaced_score_would_crowd_together():
+    # the kink's leading-edge z dominates (as in the default runs' coarse levels): unspaced,
+    # its interpolated score takes LE z at 50, 60, 70 and 30 %, four pilots within 0.3 of the
+    # semispan beside the kink's
+    total = np.array([0.02, 0.32, 0.16, 0.13, 0.01, 0.01, 0.01, 0.01, 0.45])
+    unspaced = AdaptivePilots.choose(_sobol(total), STATIONS, n_select=4)
+    assert unspaced.chosen == ("LE 50% z", "LE 60% z", "LE 70% z", "LE 30% z")
+    spaced = AdaptivePilots.choose(_sobol(total), STATIONS, n_select=4, min_spacing=0.15)
+    # 50 % is 0.1 from the kink, 70 % 0.1 from the chosen 60 %, 30 % 0.1 from the fixed
+    # 20 %; by hand the scores after LE 60 % z (0.2167): TE 50 % x 0.135 (0.1 from the
+    # kink's TE x: skipped), LE 80 % z 0.1133, TE 60 % x 0.11 (TE 50 % z as much: skipped),
+    # TE 60 % z 0.09
+    assert spaced.chosen == ("LE 60% z", "LE 80% z", "TE 60% x", "TE 60% z")
+    assert spaced.skipped["LE 50% z"].startswith("0.100 of the semispan from LE 40% z "
+                                                 "(coarse), closer than")
+    assert spaced.skipped["LE 70% z"].startswith("0.100 of the semispan from LE 60% z (chosen)")
+    assert spaced.skipped["LE 30% z"].startswith("0.100 of the semispan from LE 20% z (fixed)")
+    assert spaced.skipped["TE 50% x"].startswith("0.100 of the semispan from TE 40% x")
+    # the rule spaces one edge and direction only: LE 60 % x may sit beside LE 60 % z, and
+    # a candidate 0.2 from every pilot of its kind is not skipped
+    assert "LE 60% x" not in spaced.skipped and "LE 80% z" not in spaced.skipped
+    table = spaced.markdown()
+    assert "| LE 50% z | 0.2683 |  | 0.100 of the semispan from LE 40% z (coarse)" in table
+    again = AdaptivePilots.from_dict(spaced.as_dict())
+    assert again.skipped == spaced.skipped and again.min_spacing == 0.15
+
+
+def test_spacing_rule_leaves_the_human_choice_on_the_dlr_f4_lattice(levels):
+    # on the DLR-F4's lattice (layers 0.151 of the semispan apart) only 60, 70 and 80 % are
+    # a layer from the coarse pilots, and 70 % is too close to either: whatever the
+    # significance, the 8 variables are those of the pilots at 60 % and 80 %
+    _, coarse, fine, _ = levels
+    spacing = AdaptivePilots.layer_spacing(coarse)
+    assert spacing == pytest.approx(1.06 / 7, rel=1e-12)        # 10 layers, cubic, 1.06 b/2
+    for total in ([0.30, 0.01, 0.02, 0.03, 0.02, 0.01, 0.04, 0.50, 0.07],     # tip TE z
+                  [0.02, 0.32, 0.16, 0.13, 0.01, 0.01, 0.01, 0.01, 0.45],     # kink LE z
+                  np.full(9, 0.1)):                                          # all tied
+        choice = AdaptivePilots.choose(_sobol(total), coarse.stations, min_spacing=spacing)
+        stations, free = choice.refine_arguments()
+        assert stations.tolist() == [0.6, 0.8] and free.all()
+        assert len(choice.skipped) == 16
+    chosen, _ = coarse.refine(*choice.refine_arguments())
+    assert chosen.names == fine.names
+
+
+def test_layer_spacing_is_read_from_the_lattice(levels):
+    from types import SimpleNamespace
+
+    wing = levels[0]
+    finer = SimpleNamespace(geometry=wing, lattice=wing.lattice((7, 13, 4)))
+    assert AdaptivePilots.layer_spacing(finer) == pytest.approx(1.06 / 10, rel=1e-12)
+
+
 def test_errors_name_the_argument():
     sob = _sobol(np.full(9, 0.1))
     with pytest.raises(TypeError, match="sobol must be a SobolIndices .* got NoneType"):
@@ -97,5 +151,8 @@ def test_errors_name_the_argument():
         AdaptivePilots.choose(_sobol(np.full(5, 0.1)), STATIONS)
     with pytest.raises(ValueError, match=r"`n_select` must be an integer in \[1, 24\]"):
         AdaptivePilots.choose(sob, STATIONS, n_select=25)
+    with pytest.raises(ValueError, match="min_spacing must be a non-negative fraction of the "
+                                         "semispan, got -0.1"):
+        AdaptivePilots.choose(sob, STATIONS, min_spacing=-0.1)
     with pytest.raises(ValueError, match="data must hold the stations, scores and chosen"):
         AdaptivePilots.from_dict({"stations": [0.3], "chosen": []})

@@ -66,14 +66,23 @@ def test_quick_adaptive_run_chooses_its_fine_pilots_by_the_coarse_significance(t
     assert scores.keys() == expected.keys()
     np.testing.assert_allclose([scores[k] for k in expected], list(expected.values()),
                                rtol=1e-12, atol=1e-15)
-    assert min(scores[c] for c in chosen) >= max(v for k, v in scores.items() if k not in chosen)
+    # the 8 best that keep a lattice layer (0.151 of the semispan) from every other pilot of
+    # their edge and direction: on this wing the human choice, the pilots at 60 % and 80 %
+    skipped = summary["adaptive"]["skipped"]
+    assert summary["adaptive"]["min_spacing"] == pytest.approx(1.06 / 7, rel=1e-12)
+    assert sorted(chosen) == sorted(f"{e} {s}% {d}" for e in ("LE", "TE") for s in (60, 80)
+                                    for d in ("x", "z"))
+    assert min(scores[c] for c in chosen) >= max(
+        (v for k, v in scores.items() if k not in chosen and k not in skipped), default=0.0)
+    assert sorted(skipped) == sorted(k for k in scores if k not in chosen)
     # the fine level started from every coarse sample and evaluated its own infill only
     assert fine["n_prior"] == coarse["n_evaluations"] + coarse["n_prior"]
     assert fine["n_evaluations"] == WingBudget.named("quick").fine_infill
     assert [row["key"] for row in summary["table"]] == ["baseline", "coarse", "fine"]
     assert set(summary["designs"]["fine"]["pilot_disp"]) == set(fine["variables"][:-1])
     table = (out / "fine_pilots.md").read_text()
-    assert table.count("| yes |") == 8 and f"| {chosen[0]} |" in table.splitlines()[6]
+    assert table.count("| yes |") == 8
+    assert all(f"| {k} | {scores[k]:.4f} |  | {why} |" in table for k, why in skipped.items())
     # a restart must keep the levels it started with
     with pytest.raises(ValueError, match=r"has levels 'adaptive', not 'human'; continue it "
                                          r"with --levels adaptive"):
