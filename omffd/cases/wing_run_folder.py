@@ -1,23 +1,31 @@
 """The results folder of an ``omffd wing`` run: its ``run.json`` manifest and recorder files.
 
 A :class:`WingRunFolder` creates the folder of a new run, or checks that the run recorded in
-it is the one being continued (same seed, budget, constraint set and wave-drag model); it
-keeps the manifest, the list of recorder files of each level and attempt, written
-atomically after every change.
+it is the one being continued (same seed, budget, constraint set, wave-drag model and form
+of the surrogate levels' design constraints); it keeps the manifest, the list of recorder
+files of each level and attempt, written atomically after every change.
 """
 
 import contextlib
 import json
 import os
+import sqlite3
 import tempfile
 
 from omffd._messages import plain
+from omffd._openmdao import om
 from omffd.io.atomic_file import AtomicFile
 
 __all__ = ["WingRunFolder"]
 
 #: File name of the manifest in the results folder.
 MANIFEST = "run.json"
+#: How the surrogate levels see the design constraints: the outputs of the wing model they
+#: constrain (every station's ratio, one kriging model each; the smooth aggregates; the
+#: smallest ratios).
+SURROGATE_CONSTRAINTS = {"station": ("thickness_ratio", "le_radius_ratio"),
+                         "ks": ("thickness_ks", "le_radius_ks"),
+                         "min": ("thickness_min", "le_radius_min")}
 
 
 def _make_folder(path):
@@ -75,12 +83,21 @@ class WingRunFolder:
         The wave-drag model (``"strip"`` or ``"oas"``).
     restart : bool
         Continue the run recorded in ``out``.
+    surrogate_constraints : str
+        What the surrogate levels constrain with the design constraint set (a key of
+        :data:`SURROGATE_CONSTRAINTS`). A restart with another form is refused (the recorded
+        samples carry the constraints of one form); with the paper's set the form changes
+        nothing and is not checked. A run recorded before the manifest kept the form has it
+        read from its recorder files (the design-constraint outputs they hold), since two
+        forms were written without it: ``"min"``, the only one before the form could be
+        chosen, then ``"station"``, the default since.
 
     Attributes
     ----------
     manifest : dict
-        ``budget``, ``seed``, ``constraints``, ``wave_drag``, ``recorders`` (file names of
-        each level's attempts), ``complete`` and, once run, ``reference``.
+        ``budget``, ``seed``, ``constraints``, ``wave_drag``, ``surrogate_constraints``,
+        ``recorders`` (file names of each level's attempts), ``complete`` and, once run,
+        ``reference``.
 
     Raises
     ------
@@ -103,9 +120,14 @@ class WingRunFolder:
     ('coarse.0.sql', [], ['coarse.0.sql'])
     """
 
-    def __init__(self, out, budget, seed, constraints, wave_drag, restart=False):
+    def __init__(self, out, budget, seed, constraints, wave_drag, restart=False,
+                 surrogate_constraints="station"):
+        if surrogate_constraints not in SURROGATE_CONSTRAINTS:
+            raise ValueError(f"surrogate_constraints must be one of "
+                             f"{list(SURROGATE_CONSTRAINTS)}, got {plain(surrogate_constraints)}")
         self.out, self.budget, self.seed = out, budget, seed
         self.constraints, self.wave_drag, self.restart = constraints, wave_drag, restart
+        self.surrogate_constraints = surrogate_constraints
         self.manifest = self._open()
 
     def path(self, name):
@@ -144,6 +166,7 @@ class WingRunFolder:
                     raise ValueError(f"cannot restart: the run in {self.out!r} has {key} "
                                      f"{manifest.get(key)!r}, not {want!r}; continue it with "
                                      f"{option} {manifest.get(key)}")
+            self._check_form(manifest)
             return manifest
         if self.restart:
             raise ValueError(f"cannot restart: {self.out!r} holds no wing run ({MANIFEST} is "
@@ -153,7 +176,39 @@ class WingRunFolder:
         _make_folder(self.out)
         return {"budget": self.budget.as_dict(), "seed": self.seed,
                 "constraints": self.constraints, "wave_drag": self.wave_drag,
+                "surrogate_constraints": self.surrogate_constraints,
                 "recorders": {"coarse": [], "fine": []}, "complete": False}
+
+    def _recorded_form(self, manifest):
+        """Return the form the recorder files show and the file, or (None, None)."""
+        for level in ("coarse", "fine"):
+            for name in manifest.get("recorders", {}).get(level, []):
+                path = self.path(name)
+                if not os.path.exists(path):
+                    continue
+                try:
+                    names = om.CaseReader(path).problem_metadata["variables"]
+                except (OSError, KeyError, ValueError, sqlite3.Error):
+                    continue          # an attempt killed before it wrote its metadata
+                for form, outputs in SURROGATE_CONSTRAINTS.items():
+                    if outputs[0] in names:
+                        return form, name
+        return None, None
+
+    def _check_form(self, manifest):
+        """Refuse a restart whose surrogate constraint form is not the recorded one."""
+        want, source = self.surrogate_constraints, ""
+        if "surrogate_constraints" not in manifest:      # written before the manifest kept it
+            form, name = self._recorded_form(manifest)
+            if form is not None:
+                source = (f" (read from its recorder file {name}: the run predates "
+                          f"{MANIFEST} keeping the form)")
+            manifest["surrogate_constraints"] = want if form is None else form
+        have = manifest["surrogate_constraints"]
+        if have != want and manifest.get("constraints") == "design":
+            raise ValueError(f"cannot restart: the run in {self.out!r} has "
+                             f"surrogate_constraints {have!r}{source}, not {want!r}; continue "
+                             f"it with WingStudy(surrogate_constraints={have!r})")
 
     def save(self):
         """Write the manifest (atomically: a temporary file, then a rename)."""

@@ -38,7 +38,7 @@ from omffd.cases.wing_adaptive import AdaptivePilots
 from omffd.cases.wing_budget import WingBudget
 from omffd.cases.wing_evaluator import WingEvaluator
 from omffd.cases.wing_reference import ReferenceDriver, reference_outcome
-from omffd.cases.wing_run_folder import WingRunFolder
+from omffd.cases.wing_run_folder import SURROGATE_CONSTRAINTS, WingRunFolder
 from omffd.cases.wing_study_result import WingStudyResult
 from omffd.io.atomic_file import AtomicFile
 from omffd.opt.hierarchical import HierarchicalOptimization
@@ -54,12 +54,6 @@ CL_MIN = 0.5
 CL_TOL = 1e-6
 #: Constraint sets: the design team's (spar thickness, leading-edge radius) or the paper's.
 CONSTRAINT_SETS = ("design", "paper")
-#: How the surrogate levels see the design constraints: the outputs of the wing model they
-#: constrain (every station's ratio, one kriging model each; the smooth aggregates; the
-#: smallest ratios).
-SURROGATE_CONSTRAINTS = {"station": ("thickness_ratio", "le_radius_ratio"),
-                         "ks": ("thickness_ks", "le_radius_ks"),
-                         "min": ("thickness_min", "le_radius_min")}
 #: Lower bounds of the design constraints: spar thickness and leading-edge radius over the
 #: baseline's.
 THICKNESS_MIN, LE_RADIUS_MIN = 1.0, 0.9
@@ -136,6 +130,8 @@ class WingStudy:
         two aggregates, one model each, are cheaper per cycle but let the surrogate levels
         find little (measured in docs/wing.rst): the smallest ratio switches stations
         (a kink no kriging model follows), the aggregate may lie ``ln(K) / rho`` above it.
+        Kept in ``run.json``: a restart with another form is refused
+        (:class:`~omffd.cases.wing_run_folder.WingRunFolder`).
 
     Examples
     --------
@@ -177,7 +173,7 @@ class WingStudy:
         self.seed, self.restart, self.reference, self.progress = seed, restart, reference, progress
         self.geometry = WingGeometry.dlr_f4() if geometry is None else geometry
         self.folder = WingRunFolder(self.out, self.budget, seed, constraints, wave_drag,
-                                    restart)
+                                    restart, surrogate_constraints)
         self.manifest = self.folder.manifest
         recorded = self.manifest.setdefault("levels", "human" if restart else levels)
         if recorded != levels:
