@@ -34,20 +34,17 @@ DLR-F4's lattice that leaves the 60 % and 80 % pilots; the choice, every candida
 why each skipped one was skipped go to fine_pilots.md).
 
 Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations) and times
-measured on a shared two-core machine (load average in brackets):
-  quick    12 +  4 +  4, SLSQP   4  23-61 s (6-8); what the test suite runs
+measured on a shared two-core machine (load average in brackets), 24 December 2026:
+  quick    12 +  4 +  4, SLSQP   4  what the test suite runs: 13-14 s with --no-reference
+                                    (1.5-1.7)
   default  81 + 80 + 80, SLSQP 100  the paper's counts, lighter kriging and infill searches:
-                                    694 s (the defaults, every spar station modelled; 2),
-                                    earlier versions, each beside two or three other runs
-                                    (6-8): 1131 s (--constraints paper --wave-drag oas), 1313 s
-                                    (--constraints paper), 1723 s (the defaults, smallest
-                                    spar ratio modelled); 563 s
-                                    (--wave-drag oas, 8 falling to 3); 217 s for the
-                                    volume-only problem of an earlier version (1-2);
-                                    --no-reference: 885-1060 s, 1011-1069 s with
-                                    --levels adaptive (17-20, two at a time)
-  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: 450 s for the
-                                    volume-only problem of an earlier version (1-2)
+                                    694 s (the defaults; 2); with --no-reference 702-1005 s
+                                    (seeds 0-2, human or adaptive fine level; 1.5-4.0),
+                                    115-146 s with --constraints paper (2.6-4.0)
+  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: 1919 s (the defaults),
+                                    1738 s (--wave-drag oas) (1-3)
+Earlier versions of the same day, two to six runs beside each other (load 6-21), took
+563-1723 s with the default budget and 2341-2498 s with the paper budget.
 """
 
 _EPILOG = """\
