@@ -28,29 +28,29 @@ spar thickness (15 % and 65 % chord) must stay at least the baseline's and the l
 radius at least 90 % of it (--constraints design); --constraints paper holds the volume only.
 --levels adaptive lets the coarse level's significance (Sobol indices of its kriging model)
 choose the fine level's 8 new variables among the x and z displacements of leading- and
-trailing-edge pilots at 30, 50, 60, 70, 80 and 90 % span, instead of the 60 % and 80 % pilots
-(the choice and every candidate's score go to fine_pilots.md).
+trailing-edge pilots at 30, 50, 60, 70, 80 and 90 % span, instead of the 60 % and 80 % pilots,
+no two pilots of one edge and direction closer in span than the lattice's layers (on the
+DLR-F4's lattice that leaves the 60 % and 80 % pilots; the choice, every candidate's score and
+why each skipped one was skipped go to fine_pilots.md).
 
 Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations) and times
-measured on a shared two-core machine (load average in brackets):
-  quick    12 +  4 +  4, SLSQP   4  23-61 s (6-8); what the test suite runs
+measured on a shared two-core machine (load average in brackets), 24 December 2026:
+  quick    12 +  4 +  4, SLSQP   4  what the test suite runs: 13-14 s with --no-reference
+                                    (1.5-1.7)
   default  81 + 80 + 80, SLSQP 100  the paper's counts, lighter kriging and infill searches:
-                                    694 s (the defaults, every spar station modelled; 2),
-                                    earlier versions, each beside two or three other runs
-                                    (6-8): 1131 s (--constraints paper --wave-drag oas), 1313 s
-                                    (--constraints paper), 1723 s (the defaults, smallest
-                                    spar ratio modelled); 563 s
-                                    (--wave-drag oas, 8 falling to 3); 217 s for the
-                                    volume-only problem of an earlier version (1-2);
-                                    --no-reference: 885-1060 s, 1011-1069 s with
-                                    --levels adaptive (17-20, two at a time)
-  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: 450 s for the
-                                    volume-only problem of an earlier version (1-2)
+                                    694 s (the defaults; 2), 701 s (--wave-drag oas; 1-2);
+                                    with --no-reference 640-1005 s
+                                    (seeds 0-2, human or adaptive fine level; 1.2-4.0),
+                                    71-146 s with --constraints paper (1.0-4.0)
+  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: 1919 s (the defaults),
+                                    1738 s (--wave-drag oas) (1-3)
+Earlier versions of the same day, two to six runs beside each other (load 6-21), took
+563-1723 s with the default budget and 2341-2498 s with the paper budget.
 """
 
 _EPILOG = """\
 The results folder (--out) receives: table3.md and table3.csv (the Table 3 analog),
-fine_pilots.md (with --levels adaptive: the candidates' scores and the chosen ones),
+fine_pilots.md (with --levels adaptive: the candidates' scores, the chosen and the skipped),
 fig21_history.png, fig22_planform.png, fig24_loading.png, distributions.png and planform.md
 (t/c, sweep and edge smoothness of every design), surfaces/*.vtu (the deformed wing
 of every design in the table, for ParaView), the OpenMDAO recorder files (coarse.<k>.sql,

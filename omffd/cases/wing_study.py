@@ -38,7 +38,7 @@ from omffd.cases.wing_adaptive import AdaptivePilots
 from omffd.cases.wing_budget import WingBudget
 from omffd.cases.wing_evaluator import WingEvaluator
 from omffd.cases.wing_reference import ReferenceDriver, reference_outcome
-from omffd.cases.wing_run_folder import WingRunFolder
+from omffd.cases.wing_run_folder import SURROGATE_CONSTRAINTS, WingRunFolder
 from omffd.cases.wing_study_result import WingStudyResult
 from omffd.io.atomic_file import AtomicFile
 from omffd.opt.hierarchical import HierarchicalOptimization
@@ -60,12 +60,6 @@ CONSTRAINT_SETS = ("design", "paper")
 #: the settings measured in docs/wing.rst.
 GRADIENT_OPTIONS = {"coarse": {"gek_max_gradients": 80, "gradient_polish": 0.25},
                     "fine": {"gek_max_gradients": 80, "gradient_polish": 0.5}}
-#: How the surrogate levels see the design constraints: the outputs of the wing model they
-#: constrain (every station's ratio, one kriging model each; the smooth aggregates; the
-#: smallest ratios).
-SURROGATE_CONSTRAINTS = {"station": ("thickness_ratio", "le_radius_ratio"),
-                         "ks": ("thickness_ks", "le_radius_ks"),
-                         "min": ("thickness_min", "le_radius_min")}
 #: Lower bounds of the design constraints: spar thickness and leading-edge radius over the
 #: baseline's.
 THICKNESS_MIN, LE_RADIUS_MIN = 1.0, 0.9
@@ -125,7 +119,8 @@ class WingStudy:
     levels : {"human", "adaptive"}
         ``"human"``: the fine level adds the pilots at 60 % and 80 % span, the paper's user's
         choice; ``"adaptive"``: as many variables (8), chosen when the coarse level ends by
-        its Sobol indices (:class:`~omffd.cases.wing_adaptive.AdaptivePilots`; the budget's
+        its Sobol indices, no two pilots of one edge and direction closer in span than the
+        lattice's layers (:class:`~omffd.cases.wing_adaptive.AdaptivePilots`; the budget's
         ``sobol_samples`` must not be 0). Then ``study.fine`` becomes that level and
         ``study.adaptive`` (else None) the choice, kept in ``run.json`` (a restart reuses it)
         and written to ``fine_pilots.md``.
@@ -142,6 +137,8 @@ class WingStudy:
         two aggregates, one model each, are cheaper per cycle but let the surrogate levels
         find little (measured in docs/wing.rst): the smallest ratio switches stations
         (a kink no kriging model follows), the aggregate may lie ``ln(K) / rho`` above it.
+        Kept in ``run.json``: a restart with another form is refused
+        (:class:`~omffd.cases.wing_run_folder.WingRunFolder`).
 
     Examples
     --------
@@ -183,7 +180,7 @@ class WingStudy:
         self.seed, self.restart, self.reference, self.progress = seed, restart, reference, progress
         self.geometry = WingGeometry.dlr_f4() if geometry is None else geometry
         self.folder = WingRunFolder(self.out, self.budget, seed, constraints, wave_drag,
-                                    restart)
+                                    restart, surrogate_constraints)
         self.manifest = self.folder.manifest
         recorded = self.manifest.setdefault("levels", "human" if restart else levels)
         if recorded != levels:
@@ -281,8 +278,9 @@ class WingStudy:
         if self.manifest.get("adaptive") is not None:      # a restart keeps its choice
             choice = AdaptivePilots.from_dict(self.manifest["adaptive"])
         else:
-            choice = AdaptivePilots.choose(coarse_result.sobol, self.coarse.stations,
-                                           n_select=4 * len(FINE_STATIONS))
+            choice = AdaptivePilots.choose(
+                coarse_result.sobol, self.coarse.stations, n_select=4 * len(FINE_STATIONS),
+                min_spacing=AdaptivePilots.layer_spacing(self.coarse))
             self.manifest["adaptive"] = choice.as_dict()
             self.folder.save()
         self.adaptive, (self.fine, fine_map) = choice, self.coarse.refine(
