@@ -45,7 +45,7 @@ _MODULES = {
     "omffd.cases.wing_budget": ("WingBudget",),
     "omffd.cases.wing_evaluator": ("WingEvaluator",),
     "omffd.cases.wing_figures": ("history_figure", "planform_figure"),
-    "omffd.cases.wing_reference": ("ReferenceDriver", "reference_outcome"),
+    "omffd.cases.wing_reference": ("ReferenceDriver", "reference_outcome", "run_reference"),
     "omffd.cases.wing_report": ("table_markdown", "table_rows", "write_report"),
     "omffd.cases.wing_planform": ("edge_curvature", "planform_markdown", "planform_metrics",
                                   "plot_distributions"),

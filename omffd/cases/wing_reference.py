@@ -3,14 +3,20 @@
 :class:`ReferenceDriver` is OpenMDAO's ``ScipyOptimizeDriver`` (SLSQP, the analytic totals)
 that counts its iterations on a tqdm bar, ``iterations / maxiter`` with the current drag and
 lift, like the bars of the surrogate levels; :func:`ReferenceDriver.verdict` says how it
-ended in one sentence.
+ended in one sentence; :func:`run_reference` runs it on a problem and returns
+:func:`reference_outcome`.
 """
+
+import contextlib
+import io
+import os
+import time
 
 import numpy as np
 
 from omffd._openmdao import om
 
-__all__ = ["ReferenceDriver", "reference_outcome"]
+__all__ = ["ReferenceDriver", "reference_outcome", "run_reference"]
 
 #: SciPy's SLSQP exit status of "Iteration limit reached".
 SLSQP_ITERATION_LIMIT = 9
@@ -168,3 +174,56 @@ def reference_outcome(prob, elapsed, maxiter):
             "verdict": driver.verdict(),
             "CD": float(np.ravel(prob.get_val("CD_counts"))[0]),
             "CL": float(np.ravel(prob.get_val("CL"))[0])}
+
+
+def run_reference(prob, alpha0, maxiter, path=None, progress=True):
+    """Run SLSQP with the analytic totals on the wing problem from `alpha0`.
+
+    Parameters
+    ----------
+    prob : openmdao.api.Problem
+        The wing problem, not set up, without a driver (outputs as for
+        :func:`reference_outcome`, input ``alpha``).
+    alpha0 : float
+        Starting angle of attack, degrees.
+    maxiter : int
+        SLSQP's iteration limit.
+    path : str, optional
+        A recorder file for the run. One that exists already (left by an interrupted
+        reference, which is deterministic and runs again) is renamed with the suffix
+        ``.interrupted.sql`` instead of ``.sql``, not overwritten.
+    progress : bool or "always"
+        :class:`ReferenceDriver`'s progress bar.
+
+    Returns
+    -------
+    dict
+        :func:`reference_outcome` of the run.
+
+    Examples
+    --------
+    >>> prob = om.Problem(reports=False)
+    >>> comp = om.ExecComp(["CD_counts = 200 + (pilot_disp - 1)**2 + (alpha - 2)**2",
+    ...                     "CL = 0.1 * alpha"], alpha={"val": 0.0, "units": "deg"})
+    >>> _ = prob.model.add_subsystem("m", comp, promotes=["*"])
+    >>> prob.model.add_design_var("pilot_disp", lower=0.0, upper=2.0)
+    >>> prob.model.add_design_var("alpha", lower=-5.0, upper=5.0)
+    >>> prob.model.add_objective("CD_counts")
+    >>> out = run_reference(prob, alpha0=4.0, maxiter=30, progress=False)
+    >>> round(out["CD"], 6), round(out["alpha"], 4), out["success"]
+    (200.0, 2.0, True)
+    """
+    prob.driver = ReferenceDriver(optimizer="SLSQP", tol=1e-9, maxiter=maxiter, disp=False,
+                                  progress=progress)
+    if path is not None:
+        if os.path.exists(path):
+            os.replace(path, os.path.splitext(path)[0] + ".interrupted.sql")
+        prob.driver.add_recorder(om.SqliteRecorder(path, record_viewer_data=False))
+    prob.setup()
+    prob.set_val("alpha", alpha0, units="deg")
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(io.StringIO()):  # OpenMDAO prints SLSQP's verdict
+        prob.run_driver()
+    out = reference_outcome(prob, time.perf_counter() - t0, maxiter)
+    prob.cleanup()
+    return out

@@ -21,8 +21,6 @@ interrupted (Ctrl-C, a kill) continues with ``restart=True``: the earlier record
 read back, nothing is evaluated twice and only the in-flight evaluation is lost.
 """
 
-import contextlib
-import io
 import logging
 import os
 import time
@@ -37,7 +35,7 @@ from omffd.aero.wing_parameterization import ALPHA_BOUNDS, WingParameterization
 from omffd.cases.wing_adaptive import AdaptivePilots
 from omffd.cases.wing_budget import WingBudget
 from omffd.cases.wing_evaluator import WingEvaluator
-from omffd.cases.wing_reference import ReferenceDriver, reference_outcome
+from omffd.cases.wing_reference import run_reference
 from omffd.cases.wing_run_folder import SURROGATE_CONSTRAINTS, WingRunFolder
 from omffd.cases.wing_study_result import WingStudyResult
 from omffd.io.atomic_file import AtomicFile
@@ -345,28 +343,15 @@ class WingStudy:
             (counts) and ``CL`` of the last model run.
         """
         with self.folder.openmdao_workdir():
-            prob = self._problem(self.fine, cd_ref=_CD_REF, per_station=True)
-            prob.driver = ReferenceDriver(optimizer="SLSQP", tol=1e-9,
-                                          maxiter=self.budget.reference_maxiter, disp=False,
-                                          progress=self.progress)
-            path = self.folder.path("reference.sql")
-            if os.path.exists(path):  # a reference interrupted earlier: deterministic, rerun
-                os.replace(path, self.folder.path("reference.interrupted.sql"))
-            prob.driver.add_recorder(om.SqliteRecorder(path, record_viewer_data=False))
-            prob.setup()
-            prob.set_val("alpha", alpha0, units="deg")
-            t0 = time.perf_counter()
-            with contextlib.redirect_stdout(io.StringIO()):  # OpenMDAO prints SLSQP's verdict
-                prob.run_driver()
-            elapsed = time.perf_counter() - t0
-            out = reference_outcome(prob, elapsed, self.budget.reference_maxiter)
-            feasible = out["CL"] >= CL_MIN - CL_TOL
-            (_logger.info if out["success"] and feasible else _logger.warning)(
-                "gradient-based reference (SLSQP) %s: C_D %.1f counts at C_L %.4f (%s), %d "
-                "model and %d gradient evaluations in %.0f s", out["verdict"], out["CD"],
-                out["CL"], "feasible" if feasible else f"below the required {CL_MIN}",
-                out["model_evaluations"], out["gradient_evaluations"], elapsed)
-            prob.cleanup()
+            out = run_reference(self._problem(self.fine, cd_ref=_CD_REF, per_station=True),
+                                alpha0, self.budget.reference_maxiter,
+                                path=self.folder.path("reference.sql"), progress=self.progress)
+        feasible = out["CL"] >= CL_MIN - CL_TOL
+        (_logger.info if out["success"] and feasible else _logger.warning)(
+            "gradient-based reference (SLSQP) %s: C_D %.1f counts at C_L %.4f (%s), %d "
+            "model and %d gradient evaluations in %.0f s", out["verdict"], out["CD"],
+            out["CL"], "feasible" if feasible else f"below the required {CL_MIN}",
+            out["model_evaluations"], out["gradient_evaluations"], out["time"])
         return out
 
     def run(self):
