@@ -160,7 +160,8 @@ class PolishPhase:
             scale = float(np.ptp(f)) if f.size > 1 and np.ptp(f) > 0 else 1.0
             self.polish = GradientPolish(s.x[i], (s.f[i, 0], s.c[i], s.df[i, 0], s.dc[i]),
                                          lay.lower, lay.upper, lay.con_lower, lay.con_upper,
-                                         f_scale=scale)
+                                         f_scale=scale,
+                                         feasibility_tol=self.options["feasibility_tol"])
             self.starts.append(i)
             self._log.info("%s: gradient polish (SLSQP on the model) from sample %d, "
                            "f = %.8g", self.label, i, s.f[i, 0])
@@ -195,6 +196,7 @@ class PolishPhase:
 
     def _end(self):
         p = self.polish
-        self._log.info("%s: gradient polish ended after %d evaluations (%s), best f = %.10g",
+        self._log.info("%s: gradient polish ended after %d evaluations (%s), best feasible "
+                       "f = %.10g",
                        self.label, p.n_requested, p.message, p.best_f)
         self.polish, self._wait = None, True

@@ -231,3 +231,24 @@ def test_driver_polish_reaches_the_optimum_and_a_restart_replays_it(tmp_path):
     res2 = again.driver.optimization_result
     assert res2.n_evaluations == 0 and res2.source.tolist() == ["restart"] * 30
     np.testing.assert_allclose(res2.x, res.x, rtol=0, atol=1e-12)
+
+
+
+def test_polish_phase_judges_feasibility_with_the_run_tolerance():
+    from omffd.opt.optimizer_space import OptimizerSpace
+    from omffd.opt.polish_phase import PolishPhase
+    from omffd.opt.sample_set import SampleSet
+
+    space = OptimizerSpace([0.0], [1.0], 1, [0.5], [np.inf])  # one constraint c >= 0.5
+    phase = PolishPhase(space, {"gradient_polish": 0.5, "polish_stall": None,
+                                "feasibility_tol": 1e-3, "max_evaluations": 6,
+                                "gradients": True})
+    s = SampleSet(1, 1)
+    for x in (0.6, 0.8, 0.9):
+        s.add([x], (x - 0.3) ** 2, [x], True, "evaluated", 0, df=[2.0 * (x - 0.3)],
+              dc=[[1.0]])
+    assert phase.next_point(s) is not None
+    # SLSQP's points on an active constraint miss it by round-off: the polish's best
+    # feasible point is judged as the run judges its samples (not by a tighter default)
+    assert phase.polish.feasibility_tol == 1e-3
+    phase.stop()
