@@ -101,9 +101,8 @@ class GradientPolish:
         self.f_scale, self.f0 = float(f_scale), float(start[0])
         self._u0 = np.clip((x0 - self.lower) / self._span, 0.0, 1.0)
         self._memo = {}
-        self.best_x, self.best_f = x0.copy(), np.inf
+        self.best_x, self.best_f = x0.copy(), self.f0  # the start, whether feasible or not
         good = self._store(self._u0, *start)
-        self.best_x, self.best_f = x0.copy(), self.f0
         self.message, self.n_requested = ("" if good else "failed evaluation"), 0
         self._requests, self._answers = queue.Queue(), queue.Queue()
         self._pending = None
