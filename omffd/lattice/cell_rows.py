@@ -7,7 +7,8 @@ entry-major cofactor inverses run several times faster than in the point-major l
 
 import numpy as np
 
-__all__ = ["cell_factors", "cell_map", "outer_rows", "small_inverse_rows"]
+__all__ = ["cell_factors", "cell_map", "jacobian_rows", "lead_products", "outer_rows",
+           "small_inverse_rows"]
 
 
 def small_inverse_rows(jac):
@@ -167,9 +168,74 @@ def cell_map(lattice, block, params, first, jacobian=True):
     x = np.einsum("cn,ckn->kn", vals[-1], t)
     if not jacobian:
         return x, None
+    lead_v, lead_d = lead_products(vals, ders)
+    return x, jacobian_rows(block, lead_v, lead_d, vals[-1], ders[-1], t)
+
+
+def lead_products(vals, ders):
+    """Products of the first ``dim - 1`` directions' factors: values, and one derivative each.
+
+    Parameters
+    ----------
+    vals, ders : list of (p_d + 1, N) ndarray
+        The 1-D values and derivatives, function-major (as from :func:`cell_factors`).
+
+    Returns
+    -------
+    lead_v : (m_lead, N) ndarray
+        ``outer_rows(vals[:-1])``.
+    lead_d : list of (m_lead, N) ndarray
+        ``lead_d[e]``: the same product with direction ``e`` differentiated.
+
+    Examples
+    --------
+    >>> v, d = [np.array([[1.0], [2.0]])] * 2, [np.array([[3.0], [4.0]])] * 2
+    >>> lead_v, lead_d = lead_products(v, d)
+    >>> lead_v.ravel(), lead_d[0].ravel()
+    (array([1., 2.]), array([3., 4.]))
+    """
+    dim = len(vals)
+    lead_v = outer_rows(vals[:-1])
+    lead_d = [outer_rows([ders[k] if k == e else vals[k] for k in range(dim - 1)])
+              for e in range(dim - 1)]
+    return lead_v, lead_d
+
+
+def jacobian_rows(block, lead_v, lead_d, last_v, last_d, t=None):
+    """Jacobian ``dx/dU`` of points of one cell by sum factorization, entry-major.
+
+    Parameters
+    ----------
+    block : (p_last + 1) dim x m_lead ndarray
+        The cell's control points, as for :func:`cell_map`.
+    lead_v, lead_d : ndarray, list of ndarray
+        As from :func:`lead_products`.
+    last_v, last_d : (p_last + 1, N) ndarray
+        The last direction's values and derivatives.
+    t : (p_last + 1, dim, N) ndarray, optional
+        ``(block @ lead_v)`` reshaped, if already formed.
+
+    Returns
+    -------
+    (dim, dim, N) ndarray
+        ``jac[i, j] = dx_i / dU_j``.
+
+    Examples
+    --------
+    >>> import omffd
+    >>> lat = omffd.Lattice.box([0, 0], [2, 1], (4, 4), degree=2)
+    >>> block = lat.control_points[1:4, 0:3].reshape(3, -1).T
+    >>> vals, ders = cell_factors(lat, np.array([[0.6, 0.2]]), [1, 0])
+    >>> jac = jacobian_rows(block, *lead_products(vals, ders), vals[-1], ders[-1])
+    >>> np.allclose(jac[:, :, 0], np.diag([2.0, 1.0]))
+    True
+    """
+    n = last_v.shape[1]
+    dim = len(lead_d) + 1
+    if t is None:
+        t = (block @ lead_v).reshape(-1, dim, n)
     jac = np.empty((dim, dim, n))
-    jac[:, dim - 1] = np.einsum("cn,ckn->kn", ders[-1], t)
+    jac[:, dim - 1] = np.einsum("cn,ckn->kn", last_d, t)
     for e in range(dim - 1):
-        lead = outer_rows([ders[k] if k == e else vals[k] for k in range(dim - 1)])
-        jac[:, e] = np.einsum("cn,ckn->kn", vals[-1], (block @ lead).reshape(-1, dim, n))
-    return x, jac
+        jac[:, e] = np.einsum("cn,ckn->kn", last_v, (block @ lead_d[e]).reshape(-1, dim, n))
+    return jac

@@ -25,8 +25,9 @@ from scipy.special import comb
 
 from omffd._messages import plain
 from omffd._parallel import parallel
-from omffd.lattice.cell_rows import cell_factors, outer_rows, small_inverse_rows
+from omffd.lattice.cell_rows import cell_factors, jacobian_rows, lead_products, small_inverse_rows
 from omffd.lattice.evaluation import cell_pieces, tensor_functions
+from omffd.lattice.moments import contract_moments, curvilinear_moment_grams, product_tables
 
 __all__ = ["damped_shape_functions", "lattice_gradient_grams"]
 
@@ -118,20 +119,12 @@ def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
             vals = [v[:, sl] for v in kept]
         # sum factorization, function-major (m, n) arrays: the products of the first
         # dim - 1 directions (values, and one derivative each), then the last direction
-        lead_v = outer_rows(vals[:-1])
-        lead_d = [outer_rows([ders[k] if k == e else vals[k] for k in range(dim - 1)])
-                  for e in range(dim - 1)]
+        lead_v, lead_d = lead_products(vals, ders)
         if ainv is None:
             f = first[g]
             block = cp[tuple(slice(f[d], f[d] + widths[d]) for d in range(dim))]
             block = block.reshape(lead_v.shape[0], widths[-1] * dim).T
-            jac = np.empty((dim, dim, n))  # [i, e] = dx_i / dU_e
-            t = (block @ lead_v).reshape(widths[-1], dim, n)
-            jac[:, dim - 1] = np.einsum("cn,ckn->kn", ders[-1], t)
-            for e in range(dim - 1):
-                t = (block @ lead_d[e]).reshape(widths[-1], dim, n)
-                jac[:, e] = np.einsum("cn,ckn->kn", vals[-1], t)
-            jinv = small_inverse_rows(jac)
+            jinv = small_inverse_rows(jacobian_rows(block, lead_v, lead_d, vals[-1], ders[-1]))
             jinv *= root[rows]
         else:
             jinv = ainv[:, :, None] * root[rows]
@@ -161,18 +154,6 @@ def _direct_grams(lattice, params, weights, order, starts, first, kept=None):
                 gram.reshape(dim, m, dim, m).transpose(1, 0, 3, 2))
 
 
-def _to_bernstein(coef):
-    """Bernstein coefficients (degree ``p``) of polynomials given by power coefficients.
-
-    ``b_j = sum_{k <= j} C(j, k) / C(p, k) c_k`` for each row of ``coef`` (w, p + 1).
-    """
-    p = coef.shape[1] - 1
-    j = np.arange(p + 1)[:, None]
-    k = np.arange(p + 1)[None, :]
-    conv = np.where(k <= j, comb(j, k) / comb(p, k), 0.0)
-    return coef @ conv.T
-
-
 def _bernstein_values(tau, degree):
     """Bernstein polynomials of ``degree`` at ``tau``, shape (M, degree + 1)."""
     up = np.empty((tau.size, degree + 1))
@@ -188,30 +169,10 @@ def _bernstein_values(tau, degree):
     return up
 
 
-def _product_table(b1, b2):
-    """``S[a, b, m]``: Bernstein coefficients (degree 2p) of the products of two rows sets.
-
-    Uses ``B_i^p B_j^p = C(p, i) C(p, j) / C(2p, i + j) B_{i+j}^{2p}``: products of
-    non-negative coefficient sets stay non-negative, so the contraction with the Bernstein
-    moments has no cancellation.
-    """
-    p = b1.shape[1] - 1
-    out = np.zeros((b1.shape[0], b2.shape[0], 2 * p + 1))
-    for i in range(p + 1):
-        a = comb(p, i) * comb(p, np.arange(p + 1)) / comb(2 * p, i + np.arange(p + 1))
-        out[:, :, i : i + p + 1] += b1[:, i, None, None] * (b2 * a)[None, :, :]
-    return out
-
-
 def _moment_grams(lattice, params, weights, order, starts, first):
     """Yield (group, gram) by Bernstein moments of the points (affine or separable, exact)."""
     dim = lattice.dim
-    tables = []
-    for b in lattice.bases:
-        vals, ders, lo, width = b.span_tables()
-        ders = np.concatenate([ders, np.zeros(ders.shape[:2] + (1,))], axis=2)
-        tables.append((np.stack([_to_bernstein(v) for v in vals]),
-                       np.stack([_to_bernstein(d) for d in ders]), lo, width))
+    spans = [b.span_tables()[2:] for b in lattice.bases]  # (lo, width) of each span
     par = params[order]  # sorted by cell: each group is a contiguous slice
     wts = weights[order]
     sep = lattice.separable_map
@@ -225,13 +186,7 @@ def _moment_grams(lattice, params, weights, order, starts, first):
         off = ainv - np.diag(np.diag(ainv))
         diagonal = bool(np.abs(off).max() <= 1e-13 * np.abs(ainv).max())
         inv_diag, pairs = None, [None]
-    # products[d][e1, e2][span]: the product table of direction d on a span, e1/e2 telling
-    # whether the first/second factor is differentiated
-    products = [{(e1, e2): np.stack([_product_table(ders if e1 else vals,
-                                                    ders if e2 else vals)
-                                     for vals, ders in zip(t[0], t[1])])
-                 for e1 in (False, True) for e2 in (False, True)} for t in tables]
-
+    products = product_tables(lattice)  # products[d][e1, e2][span]
     widths = [b.width for b in lattice.bases]
     m = int(np.prod(widths))
     moments = [None] * (starts.size - 1)
@@ -244,7 +199,7 @@ def _moment_grams(lattice, params, weights, order, starts, first):
             base = []
             for d, b in enumerate(lattice.bases):
                 span = first[g, d]
-                tau = (par[sub, d] - tables[d][2][span]) / tables[d][3][span]
+                tau = (par[sub, d] - spans[d][0][span]) / spans[d][1][span]
                 base.append(_bernstein_values(tau, 2 * b.degree))
             base[0] *= wts[sub, None]
             if sep is None:
@@ -271,7 +226,8 @@ def _moment_grams(lattice, params, weights, order, starts, first):
             for dlt in range(dim):
                 s = [products[d][d == gam, d == dlt][first[cells, d]] for d in range(dim)]
                 j = 0 if sep is None else pairs.index((min(gam, dlt), max(gam, dlt)))
-                gpar[:, :, gam, :, dlt] = _contract(mom[:, j], s).reshape(cells.size, m, m)
+                blk = contract_moments(mom[:, j][:, None, None], [t[:, None] for t in s])
+                gpar[:, :, gam, :, dlt] = blk[:, 0]
         if diagonal:
             scale = np.diag(ainv)
             gpar *= scale[None, None, :, None, None] * scale[None, None, None, None, :]
@@ -289,38 +245,12 @@ def _moment_product(pw):
     return (left.T @ pw[2]).reshape(pw[0].shape[1], pw[1].shape[1], pw[2].shape[1])
 
 
-def _contract(mom, tables):
-    """Batched ``blk[g, a.., p..] = sum mom[g, x..] S_0[g, a, p, x] S_1[g, b, q, y] ...``.
-
-    ``mom`` (G, X[, Y], Z) are the cells' Bernstein moments, ``tables[d]`` (G, P_d, P_d, X_d)
-    the product tables of direction ``d``; returns (G, m, m) with ``m = prod P_d``, the rows
-    ordered ``(a, b[, c])`` and the columns ``(p, q[, r])`` (C order over the lattice), by
-    batched matrix products over the cells.
-    """
-    g = mom.shape[0]
-    if mom.ndim == 3:  # 2-D: blk[a b, p q] = S0[a p x] mom[x y] S1[b q y]
-        s0, s1 = tables
-        pa, pb = s0.shape[1], s1.shape[1]
-        t = np.matmul(mom, s1.reshape(g, pb * pb, -1).transpose(0, 2, 1))  # (g, x, b q)
-        t = np.matmul(s0.reshape(g, pa * pa, -1), t)  # (g, a p, b q)
-        t = t.reshape(g, pa, pa, pb, pb).transpose(0, 1, 3, 2, 4)
-        return t.reshape(g, pa * pb, pa * pb)
-    s0, s1, s2 = tables
-    pa, pb, pc = s0.shape[1], s1.shape[1], s2.shape[1]
-    x, y, z = mom.shape[1:]
-    t = np.matmul(mom.reshape(g, x * y, z), s2.reshape(g, pc * pc, z).transpose(0, 2, 1))
-    t = t.reshape(g, x, y, pc * pc).transpose(0, 1, 3, 2)  # (g, x, c r, y)
-    t = np.matmul(t.reshape(g, x * pc * pc, y), s1.reshape(g, pb * pb, y).transpose(0, 2, 1))
-    t = t.reshape(g, x, pc * pc * pb * pb).transpose(0, 2, 1)  # (g, c r b q, x)
-    t = np.matmul(t, s0.reshape(g, pa * pa, x).transpose(0, 2, 1))  # (g, c r b q, a p)
-    t = t.reshape(g, pc, pc, pb, pb, pa, pa)  # (g, c, r, b, q, a, p)
-    m = pa * pb * pc
-    return t.transpose(0, 5, 3, 1, 6, 4, 2).reshape(g, m, m)
-
-
 def _moments_apply(lattice):
-    return ((lattice.is_affine or lattice.separable_map is not None)
-            and all(b.degree <= _MOMENT_MAX_DEGREE for b in lattice.bases))
+    return all(b.degree <= _MOMENT_MAX_DEGREE for b in lattice.bases)
+
+
+def _box_moments(lattice):
+    return lattice.is_affine or lattice.separable_map is not None
 
 
 def lattice_gradient_grams(lattice, params, weights, method="auto"):
@@ -335,8 +265,10 @@ def lattice_gradient_grams(lattice, params, weights, method="auto"):
     weights : (M,) ndarray
         Non-negative weights ``V_i E_i``.
     method : {"auto", "moments", "direct"}
-        ``"moments"`` (affine or separable lattices of degree <= 5 only) or ``"direct"``;
-        both are exact, ``"auto"`` takes the first that applies.
+        ``"moments"`` (degree <= 5 only) or ``"direct"``; both are exact. ``"auto"`` takes
+        the moments on affine and separable (rectilinear) lattices, where they are faster,
+        and the direct Gram on curvilinear ones, where the moments (one channel per pair
+        of entries of ``dU/dx``, :mod:`omffd.lattice.moments`) were measured slower.
 
     Yields
     ------
@@ -358,12 +290,20 @@ def lattice_gradient_grams(lattice, params, weights, method="auto"):
     if not isinstance(method, str) or method not in _METHODS:
         raise ValueError(f"method must be 'auto', 'moments' or 'direct', got {plain(method)}")
     if method == "moments" and not _moments_apply(lattice):
-        raise ValueError("method 'moments' needs an affine or separable (rectilinear) lattice "
-                         "of degree <= 5")
+        raise ValueError("method 'moments' needs a lattice of degree <= 5, got degrees "
+                         f"{tuple(b.degree for b in lattice.bases)}")
     order, starts, first, kept = lattice.cell_groups(params, values=True)
-    use_moments = method == "moments" or (method == "auto" and _moments_apply(lattice))
-    grams = (_moment_grams(lattice, params, weights, order, starts, first) if use_moments
-             else _direct_grams(lattice, params, weights, order, starts, first, kept))
+    # a curvilinear lattice's moments (45 channels in 3-D) are exact but not faster than
+    # the direct Gram here (its GEMM has 2.4 times fewer multiply-adds but a shape that
+    # runs at 60 % of the direct one's speed, and the contraction costs more)
+    use_moments = method == "moments" or (method == "auto" and _moments_apply(lattice)
+                                          and _box_moments(lattice))
+    if use_moments and _box_moments(lattice):
+        grams = _moment_grams(lattice, params, weights, order, starts, first)
+    elif use_moments:
+        grams = curvilinear_moment_grams(lattice, params, weights, order, starts, first, kept)
+    else:
+        grams = _direct_grams(lattice, params, weights, order, starts, first, kept)
     cols = lattice.cell_columns(first) if first.shape[0] else np.zeros((0, 1), dtype=np.intp)
     for g, gram in grams:
         yield cols[g], gram

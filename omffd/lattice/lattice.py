@@ -355,7 +355,8 @@ class Lattice(Space):
         weights : (M,) ndarray
             Non-negative weights.
         method : {"auto", "moments", "direct"}
-            Exact Bernstein moments (affine or separable, degree <= 5) or direct products.
+            Exact Bernstein moments (degree <= 5) or direct products; ``"auto"``: the
+            moments on affine and separable lattices, the direct products otherwise.
 
         Returns
         -------

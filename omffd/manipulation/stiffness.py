@@ -114,7 +114,7 @@ def assemble_stiffness(space, params, weights, poisson=0.25, method="auto"):
         Poisson ratio ``nu`` (Eq. (20)); 0.25 by default as in the seed paper.
     method : str
         Gram assembly method, passed to the space: ``"auto"``; for a lattice also
-        ``"moments"`` (affine lattices of degree <= 5) or ``"direct"``, both exact.
+        ``"moments"`` (lattices of degree <= 5) or ``"direct"``, both exact.
 
     Returns
     -------

@@ -107,3 +107,42 @@ def test_a_lattice_with_embeddings_pickles_and_copies(rng, wavy_net):
     emb = lat.embed(pts)
     for other in (pickle.loads(pickle.dumps(lat)), copy.deepcopy(lat)):
         np.testing.assert_allclose(other.embed(pts).params, emb.params, rtol=0, atol=1e-13)
+
+
+def _grams(lat, par, w, method):
+    """The Gram blocks of every cell, by the cell's control points."""
+    return {tuple(cols): gram for cols, gram in lat.gradient_grams(par, w, method=method)}
+
+
+@pytest.mark.parametrize("dim, kw", [(2, {"degree": 3}), (2, {"degree": 1}), (3, {"degree": 3}),
+                                     (3, {"degree": (2, 3, 1)}), (3, {"basis": "bernstein"})])
+def test_curvilinear_moments_equal_the_direct_grams(dim, kw, rng, wavy_net):
+    """The channel moments (weights w J_gk J_dl) give every block of every cell exactly."""
+    shape = (6, 5, 4)[:dim] if "degree" in kw else (4, 3, 5)[:dim]
+    lat = omffd.Lattice(wavy_net(shape, np.zeros(dim), np.r_[2.0, 1.0, 1.5][:dim]), **kw)
+    assert not lat.is_affine and lat.separable_map is None
+    par = rng.random((3000, dim))
+    par[:4] = np.round(par[:4])  # the end of the domain
+    w = rng.random(3000)
+    moments, direct = _grams(lat, par, w, "moments"), _grams(lat, par, w, "direct")
+    assert moments.keys() == direct.keys()
+    scale = max(np.abs(g).max() for g in direct.values())
+    for cols, gram in direct.items():
+        np.testing.assert_allclose(moments[cols], gram, rtol=0, atol=1e-12 * scale)
+
+
+def test_curvilinear_moments_from_an_embedding_equal_the_direct_grams(rng, wavy_net):
+    """With the grouping and 1-D values of an embedding (nodes outside it left out)."""
+    lat = omffd.Lattice(wavy_net((6, 5, 4), np.zeros(3), [2.0, 1.0, 1.5]))
+    nodes = lat.evaluate(rng.random((4000, 3)))
+    nodes[::9] += [5.0, 0.0, 0.0]
+    emb = lat.embed(nodes)
+    par = emb.params[emb.inside]
+    assert lat.cell_groups(par, values=True)[3] is not None  # the embedding's values
+    w = rng.random(par.shape[0])
+    moments = _grams(lat, par, w, "moments")
+    direct = _grams(omffd.Lattice(lat.control_points), par, w, "direct")  # no embedding
+    scale = max(np.abs(g).max() for g in direct.values())
+    assert moments.keys() == direct.keys()
+    for cols, gram in direct.items():
+        np.testing.assert_allclose(moments[cols], gram, rtol=0, atol=1e-12 * scale)

@@ -112,10 +112,9 @@ def test_assembly_rejects_bad_input():
         assemble_stiffness(lat, par, [1.0])
     with pytest.raises(ValueError, match="method must be"):
         assemble_stiffness(lat, par, [1.0, 1.0], method="fast")
-    cp = lat.control_points.copy()
-    cp[..., 1] += 0.05 * np.sin(3 * cp[..., 0])
-    with pytest.raises(ValueError, match="needs an affine or separable"):
-        assemble_stiffness(omffd.Lattice(cp), par, [1.0, 1.0], method="moments")
+    high = omffd.Lattice.box([0, 0], [1, 1], (8, 7), degree=6)
+    with pytest.raises(ValueError, match=r"degree <= 5, got degrees \(6, 6\)"):
+        assemble_stiffness(high, par, [1.0, 1.0], method="moments")
 
 
 @pytest.mark.parametrize("dim, degree, basis", [(2, 1, "bspline"), (2, 3, "bspline"),
