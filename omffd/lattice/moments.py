@@ -35,7 +35,7 @@ __all__ = ["bernstein_rows", "contract_moments", "curvilinear_moment_grams",
            "product_tables"]
 
 _PIECE = 1024  # points of a cell whose moments are formed together (a few MB)
-_CELL_CHUNK = 16  # cells contracted together
+_CELL_CHUNK = 64  # cells contracted together
 
 
 def _to_bernstein(coef):
@@ -175,21 +175,25 @@ def contract_moments(mom, tables):
     if mom.ndim == 5:  # 2-D: y, then x with the channels summed in the product
         y = mom.shape[4]
         t = np.matmul(mom.reshape(g, c, nb * x, y), half(tables[1]))  # (g, c, B x, b q)
-        t = t.reshape(g, c, nb, x, pw[1] ** 2).transpose(0, 2, 4, 1, 3)
-        t = np.matmul(t.reshape(g, nb, pw[1] ** 2, c * x),
-                      half(tables[0]).reshape(g, 1, c * x, pw[0] ** 2))  # (g, B, b q, a p)
-        t = t.reshape(g, nb, pw[1], pw[1], pw[0], pw[0]).transpose(0, 1, 4, 2, 5, 3)
+        t = t.reshape(g, c, nb, x, pw[1] ** 2).transpose(0, 2, 1, 3, 4)
+        s0 = tables[0].reshape(g, 1, c, pw[0] ** 2, x).transpose(0, 1, 3, 2, 4)
+        t = np.matmul(s0.reshape(g, 1, pw[0] ** 2, c * x),
+                      t.reshape(g, nb, c * x, pw[1] ** 2))  # (g, B, a p, b q)
+        t = t.reshape(g, nb, pw[0], pw[0], pw[1], pw[1]).transpose(0, 1, 2, 4, 3, 5)
         return t.reshape(g, nb, pw[0] * pw[1], pw[0] * pw[1])
     y, z = mom.shape[4:]
     t = np.matmul(mom.reshape(g, c, nb * x * y, z), half(tables[2]))  # (g, c, B x y, c r)
     t = t.reshape(g, c, nb * x, y, pw[2] ** 2).transpose(0, 1, 2, 4, 3)
     t = np.matmul(t.reshape(g, c, nb * x * pw[2] ** 2, y), half(tables[1]))
-    t = t.reshape(g, c, nb, x, (pw[2] * pw[1]) ** 2).transpose(0, 2, 4, 1, 3)
-    t = np.matmul(t.reshape(g, nb, (pw[2] * pw[1]) ** 2, c * x),
-                  half(tables[0]).reshape(g, 1, c * x, pw[0] ** 2))  # (g, B, c r b q, a p)
-    t = t.reshape(g, nb, pw[2], pw[2], pw[1], pw[1], pw[0], pw[0])
+    # (g, c, B, x, c r b q) -> (g, B, c, x, c r b q): whole rows moved, then the first
+    # direction with the channels summed in the product, its pairs (a p) as rows
+    t = t.reshape(g, c, nb, x, (pw[2] * pw[1]) ** 2).transpose(0, 2, 1, 3, 4)
+    s0 = tables[0].reshape(g, 1, c, pw[0] ** 2, x).transpose(0, 1, 3, 2, 4)
+    t = np.matmul(s0.reshape(g, 1, pw[0] ** 2, c * x),
+                  t.reshape(g, nb, c * x, (pw[2] * pw[1]) ** 2))  # (g, B, a p, c r b q)
+    t = t.reshape(g, nb, pw[0], pw[0], pw[2], pw[2], pw[1], pw[1])
     m = pw[0] * pw[1] * pw[2]
-    return t.transpose(0, 1, 6, 4, 2, 7, 5, 3).reshape(g, nb, m, m)
+    return t.transpose(0, 1, 2, 6, 4, 3, 7, 5).reshape(g, nb, m, m)
 
 
 def _channels(dim):
