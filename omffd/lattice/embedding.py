@@ -327,13 +327,14 @@ class Embedding(BaseEmbedding):
         pieces = self._pieces()
         parts = np.empty((len(pieces), m, k))
         last = self._factors[-1]
-        v_t = np.ascontiguousarray(v.T)  # gathers along rows of (k, N) are the cheapest
 
         def cell(j):
             _, sl = pieces[j]
-            # b^T v = lead^T (last (x) v): a GEMM over the piece's points
-            z = (last[:, None, sl] * v_t.take(rows[sl], axis=1)[None]).reshape(
-                -1, sl.stop - sl.start)
+            # b^T v = lead^T (last (x) v): a GEMM over the piece's points; the piece's rows
+            # of v gathered as they are (no transposed copy of all of v: fresh memory the
+            # first time, which this kind of VM is slow to touch)
+            piece_v = np.ascontiguousarray(v.take(rows[sl], axis=0).T)  # (k, len)
+            z = (last[:, None, sl] * piece_v[None]).reshape(-1, sl.stop - sl.start)
             parts[j] = (self._lead(sl) @ z.T).reshape(m, k)
 
         parallel(cell, range(len(pieces)))
