@@ -135,7 +135,8 @@ def cell_newton(lattice, points, start, lo=-0.5, hi=1.5):
         block = cp[tuple(slice(f[d], f[d] + widths[d]) for d in range(dim))]
         block = block.reshape(-1, widths[-1] * dim).T
         low, high = bounds(f)
-        u, good = _iterate(lattice, block, f, low, high, params[rows], points[rows])
+        u, good = _iterate(lattice, block, f, low, high, np.take(params, rows, axis=0),
+                           np.take(points, rows, axis=0))
         params[rows] = u
         ok[rows] = good
 

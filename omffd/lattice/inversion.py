@@ -6,6 +6,7 @@ import weakref
 import numpy as np
 
 from omffd._messages import plain
+from omffd._parallel import parallel
 from omffd.lattice._seeds import lattice_seeds
 from omffd.lattice.cell_newton import cell_newton
 from omffd.lattice.evaluation import small_inverse
@@ -14,6 +15,7 @@ from omffd.space import check_points
 __all__ = ["RecentEmbeddings", "invert_map", "locate_points", "parametric_coordinates"]
 
 _CHUNK = 262144
+_START_CHUNK = 65536
 _MAX_ITER = 40
 _TOL = 1e-13
 _QUADRATIC = 1e-7  # a step below this that falls quadratically is the last one needed
@@ -113,8 +115,15 @@ def invert_map(lattice, points):
         coarse = coarse or seeds
         pts = points if todo.size == npt else points[todo]
         start = np.empty_like(pts)
-        for s in range(0, todo.size, _CHUNK):  # the starts' temporaries chunk by chunk
-            start[s : s + _CHUNK] = seeds.start(pts[s : s + _CHUNK])
+
+        def starts(s):  # the starts' temporaries chunk by chunk
+            start[s : s + _START_CHUNK] = seeds.start(pts[s : s + _START_CHUNK])
+
+        if seeds.grid is None:  # the KD-tree's queries take their own threads
+            for s in range(0, todo.size, _START_CHUNK):
+                starts(s)
+        else:  # the grid's lookups, on two threads
+            parallel(starts, range(0, todo.size, _START_CHUNK))
         u, c = cell_newton(lattice, pts, start)
         rest = np.flatnonzero(~c)  # left their start's cell: once more from their iterate
         if rest.size:
