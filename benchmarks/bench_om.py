@@ -20,12 +20,13 @@ the advice off (NumPy's own switch, read when it is imported); the JSON records 
 ``--model bare`` runs the same measurements on a bare OpenMDAO problem of the same shape and
 no omffd: a group of two components (the 30 design variables to a (1000, 3) output with a
 dense Jacobian, then a matrix-free (N, 3) "mesh" output, ``mesh[i] = x0[i] + y[i % 1000]``,
-whose products are a reshape and a sum) and the same scalar of the mesh. ``--compare``
-runs both models, each with NumPy's huge-page advice on and off, in four fresh processes
-(the first touch of memory is per process) and prints a table of the first and repeated
-``compute_totals``.
+whose products are a reshape and a sum) and the same scalar of the mesh; ``--model
+bare-flat`` the same two components at the root, without a group of their own.
+``--compare`` runs the three models, each with NumPy's huge-page advice on and off, in six
+fresh processes (the first touch of memory is per process) and prints a table of the first
+and repeated ``compute_totals``.
 
-Run ``python benchmarks/bench_om.py [--n 2600000] [--repeat 2] [--model omffd|bare]
+Run ``python benchmarks/bench_om.py [--n 2600000] [--repeat 2] [--model omffd|bare|bare-flat]
 [--compare]``; prints JSON (a table and JSON with ``--compare``).
 """
 
@@ -124,10 +125,13 @@ class BareMeshComp(om.ExplicitComponent):
             dy[: rest.shape[0]] += rest
 
 
-def _bare_problem(pts, weights):
-    """The bare OpenMDAO problem of the same shape (no omffd): see the module docstring."""
+def _bare_problem(pts, weights, flat=False):
+    """The bare OpenMDAO problem of the same shape (no omffd): see the module docstring.
+
+    ``flat``: the two components at the root instead of in a group of their own.
+    """
     prob = om.Problem(reports=False)
-    group = prob.model.add_subsystem("ffd", om.Group(), promotes=["*"])
+    group = prob.model if flat else prob.model.add_subsystem("ffd", om.Group(), promotes=["*"])
     group.add_subsystem("spread", BareSpreadComp(), promotes=["*"])
     group.add_subsystem("to_mesh", BareMeshComp(points=pts), promotes=["*"])
     prob.model.add_subsystem("obj", WeightedZSumComp(weights=weights), promotes=["*"])
@@ -147,7 +151,7 @@ def _vm_hwm_mb():
 def compare(args):
     """Both models, huge-page advice on and off, each in a fresh process; print a table."""
     rows = []
-    for model in ("omffd", "bare"):
+    for model in ("omffd", "bare", "bare-flat"):
         for advice in (None, "0"):
             env = dict(os.environ)
             env.pop("NUMPY_MADVISE_HUGEPAGE", None)
@@ -157,12 +161,12 @@ def compare(args):
                    "--model", model]
             res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
             rows.append(json.loads(res.stdout))
-    print(f"{'model':8s} {'huge pages':12s} {'first (CPU)':>16s} {'repeated (CPU)':>16s} "
+    print(f"{'model':10s} {'huge pages':12s} {'first (CPU)':>16s} {'repeated (CPU)':>16s} "
           f"{'VmHWM growth':>13s} {'load':>10s}")
     for r in rows:
         t, c = r["compute_totals_rev_s"], r["compute_totals_rev_cpu_s"]
         advice = "advised" if r["numpy_madvise_hugepage"].startswith("unset") else "not advised"
-        print(f"{r['model']:8s} {advice:12s} {t[0]:7.2f} s ({c[0]:4.2f}) "
+        print(f"{r['model']:10s} {advice:12s} {t[0]:7.2f} s ({c[0]:4.2f}) "
               f"{min(t[1:]):7.2f} s ({min(c[1:]):4.2f}) "
               f"{r['vm_hwm_mb'] - r['vm_hwm_mb_after_run_model']:10.0f} MB "
               f"{r['load_avg_start'][0]:4.1f}-{r['load_avg_end'][0]:4.1f}")
@@ -173,7 +177,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--n", type=int, default=2_600_000)
     parser.add_argument("--repeat", type=int, default=2)
-    parser.add_argument("--model", choices=("omffd", "bare"), default="omffd")
+    parser.add_argument("--model", choices=("omffd", "bare", "bare-flat"), default="omffd")
     parser.add_argument("--compare", action="store_true",
                         help="both models, huge-page advice on and off, in fresh processes")
     args = parser.parse_args()
@@ -181,8 +185,8 @@ def main():
         compare(args)
         return
     rng = np.random.default_rng(0)
-    out = {"n_points": args.n, "model": args.model, "lattice": "10x10x10 cubic B-spline box",
-           "design_vars": 30, "openblas_threads": os.environ["OPENBLAS_NUM_THREADS"],
+    out = {"n_points": args.n, "model": args.model, "design_vars": 30,
+           "openblas_threads": os.environ["OPENBLAS_NUM_THREADS"],
            "numpy_madvise_hugepage": os.environ.get("NUMPY_MADVISE_HUGEPAGE", "unset (on)"),
            "load_avg_start": os.getloadavg()}
     pts = rng.random((args.n, 3)) * [4.0, 2.0, 1.0]
@@ -192,7 +196,7 @@ def main():
     if args.model == "omffd":
         prob = _omffd_problem(pts, pilots, weights, out)
     else:
-        prob = _bare_problem(pts, weights)
+        prob = _bare_problem(pts, weights, flat=args.model == "bare-flat")
     del pts  # the embedding (or the bare component) holds its own reference
     t0 = time.perf_counter()
     prob.setup(mode="rev")
@@ -228,7 +232,8 @@ def main():
     else:
         dy = np.zeros((1000, 3))
         np.add.at(dy, np.arange(args.n) % 1000, v)  # the transpose of mesh[i] += y[i % 1000]
-        ref = dy.ravel() @ prob.model.ffd.spread._a
+        spread = prob.model.spread if args.model == "bare-flat" else prob.model.ffd.spread
+        ref = dy.ravel() @ spread._a
     got = totals["f", "pilot_disp"].ravel()
     out["totals_rel_error"] = float(np.abs(got - ref).max() / np.abs(ref).max())
     out["load_avg_end"] = os.getloadavg()
@@ -238,6 +243,7 @@ def main():
 def _omffd_problem(pts, pilots, weights, out):
     """``FFDGroup`` on the box lattice with the full mode built first (timed into ``out``)."""
     lat = omffd.Lattice.box([0, 0, 0], [4.0, 2.0, 1.0], (10, 10, 10), degree=3)
+    out["lattice"] = "10x10x10 cubic B-spline box"
     # full mode (Sec. IV.C), once: the manipulation and the embedding, passed prebuilt
     t0 = time.perf_counter()
     dm = omffd.DirectManipulation(lat, pilots, method="physics", energy="box")
