@@ -152,4 +152,3 @@ def test_curvilinear_stiffness_from_an_embedding_is_the_strain_energy(outside, d
         a = rng.standard_normal((lat.n, 3))
         np.testing.assert_allclose(a.ravel() @ k @ a.ravel(), _strain_energy(lat, par, w, a),
                                    rtol=1e-12)
-
