@@ -33,6 +33,23 @@ def test_separable_moments_equal_the_direct_sum(shape, kw, rng):
     np.testing.assert_allclose(k1, k2, rtol=0, atol=1e-12 * np.abs(k2).max())
 
 
+@pytest.mark.parametrize("shape, kw", [((6, 5), {"degree": 3}), ((6, 5, 4), {"degree": 3}),
+                                       ((5, 4, 4), {"degree": (2, 3, 1)})])
+def test_separable_moments_give_every_block_of_every_cell(shape, kw, rng):
+    """Block by block: the stiffness symmetrizes K, which would hide a wrong mirrored block."""
+    lat = rectilinear(shape, rng, **kw)
+    assert lat.separable_map is not None and not lat.is_affine
+    par = rng.random((3000, lat.dim))
+    par[:4] = np.round(par[:4])  # the end of the domain
+    w = rng.random(3000)
+    fast = {tuple(c): g for c, g in lat.gradient_grams(par, w, method="moments")}
+    ref = {tuple(c): g for c, g in lat.gradient_grams(par, w, method="direct")}
+    assert fast.keys() == ref.keys()
+    scale = max(np.abs(g).max() for g in ref.values())
+    for cols, gram in ref.items():
+        np.testing.assert_allclose(fast[cols], gram, rtol=0, atol=1e-12 * scale)
+
+
 def test_separable_box_energy_equals_the_direct_sum(rng):
     lat = rectilinear((6, 5, 4), rng, degree=3)
     par, w = lat.quadrature()
