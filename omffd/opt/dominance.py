@@ -43,9 +43,15 @@ def constraint_violation(g):
 
 
 def _domination_matrix(f, cv):
-    """Return ``D[i, j] = True`` where point ``i`` constraint-dominates point ``j``."""
-    le = np.all(f[:, None, :] <= f[None, :, :], axis=2)
-    lt = np.any(f[:, None, :] < f[None, :, :], axis=2)
+    """Return ``D[i, j] = True`` where point ``i`` constraint-dominates point ``j``.
+
+    One (n, n) comparison per objective (no (n, n, n_obj) temporaries).
+    """
+    n = f.shape[0]
+    le, lt = np.ones((n, n), dtype=bool), np.zeros((n, n), dtype=bool)
+    for col in f.T:
+        le &= col[:, None] <= col[None, :]
+        lt |= col[:, None] < col[None, :]
     pareto = le & lt
     feas = cv == 0.0
     both = feas[:, None] & feas[None, :]
@@ -81,6 +87,8 @@ def fast_non_dominated_sort(f, cv=None):
     if cv.shape != (n,):
         raise ValueError(f"`cv` must have shape ({n},), got {cv.shape}.")
     f = np.where(np.isnan(f), np.inf, f)
+    if f.shape[1] == 1:
+        return _single_objective_ranks(f[:, 0], cv)
     dom = _domination_matrix(f, cv)
     count = dom.sum(axis=0)
     rank = np.full(n, -1, dtype=int)
@@ -97,13 +105,34 @@ def fast_non_dominated_sort(f, cv=None):
     return rank
 
 
-def crowding_distance(f):
-    """Return the crowding distance of each point of one front.
+def _single_objective_ranks(f, cv):
+    """Ranks of :func:`fast_non_dominated_sort` for one objective, without the domination.
+
+    With one objective a feasible point dominates exactly the feasible points of larger
+    value and every infeasible one, and an infeasible point those of larger violation: the
+    feasible points rank by their distinct values, the infeasible ones after them by their
+    distinct violations.
+    """
+    rank = np.empty(f.size, dtype=int)
+    feas = cv == 0.0
+    _, rank[feas] = np.unique(f[feas], return_inverse=True)
+    n_feas_ranks = rank[feas].max() + 1 if feas.any() else 0
+    _, inv = np.unique(cv[~feas], return_inverse=True)
+    rank[~feas] = n_feas_ranks + inv
+    return rank
+
+
+def crowding_distance(f, groups=None):
+    """Return the crowding distance of each point of one front (or of each of several).
 
     Parameters
     ----------
     f : (n, n_obj) array_like
         Objective values of the points of a single front.
+    groups : (n,) array_like of int, optional
+        Front of each point (e.g. the ranks of :func:`fast_non_dominated_sort`): the
+        distance of each point is then taken within its front, as if each front were passed
+        alone, in one vectorized pass.
 
     Returns
     -------
@@ -115,21 +144,31 @@ def crowding_distance(f):
     --------
     >>> crowding_distance([[0.0, 1.0], [0.25, 0.5], [1.0, 0.0]]).tolist()  # the ends get inf
     [inf, 2.0, inf]
+    >>> crowding_distance([[0.0], [0.5], [2.0], [1.0]], groups=[0, 0, 0, 1]).tolist()
+    [inf, 1.0, inf, inf]
     """
     f = np.asarray(f, dtype=float)
     if f.ndim != 2:
         raise ValueError(f"`f` must be a 2-dimensional array, got shape {f.shape}.")
     n, m = f.shape
+    groups = np.zeros(n, dtype=int) if groups is None else np.asarray(groups).reshape(-1)
+    if groups.shape != (n,):
+        raise ValueError(f"`groups` must have shape ({n},), got {groups.shape}.")
     dist = np.zeros(n)
-    if n <= 2:
-        return np.full(n, np.inf)
     for k in range(m):
-        order = np.argsort(f[:, k], kind="stable")
-        fk = f[order, k]
-        span = fk[-1] - fk[0]
-        dist[order[0]] = dist[order[-1]] = np.inf
-        if span > 0 and np.isfinite(span):
-            dist[order[1:-1]] += (fk[2:] - fk[:-2]) / span
+        order = np.lexsort((f[:, k], groups))  # by front, then by objective k (stable)
+        fk, gk = f[order, k], groups[order]
+        first = np.r_[True, gk[1:] != gk[:-1]]
+        last = np.r_[gk[1:] != gk[:-1], True]
+        start = np.maximum.accumulate(np.where(first, np.arange(n), 0))
+        end = np.minimum.accumulate(np.where(last, np.arange(n), n)[::-1])[::-1]
+        inner = ~(first | last)
+        i = np.flatnonzero(inner)
+        with np.errstate(invalid="ignore"):  # inf - inf: no spread, skipped below
+            span = fk[end[i]] - fk[start[i]]
+        use = (span > 0) & np.isfinite(span)
+        dist[order[i[use]]] += (fk[i[use] + 1] - fk[i[use] - 1]) / span[use]
+        dist[order[first | last]] = np.inf
     return dist
 
 

@@ -59,10 +59,7 @@ def _survive(x, f, cv, n):
     dup = np.ones(len(rank), dtype=bool)
     dup[first] = False
     rank = np.where(dup, rank.max() + 1, rank)
-    crowd = np.empty(len(rank))
-    for r in np.unique(rank):
-        idx = np.flatnonzero(rank == r)
-        crowd[idx] = crowding_distance(f[idx])
+    crowd = crowding_distance(f, groups=rank)  # within each front
     order = np.lexsort((-crowd, rank))
     keep = order[:n]
     return keep, rank[keep], crowd[keep]

@@ -10,10 +10,14 @@ kriging predictor and its mean squared error) from one pass over the distances, 
 :meth:`KrigingPredictor.predict_derivatives` their exact derivatives by the inputs (for the
 infill polish's SLSQP).
 
-Supported: SMT's ``KRG`` (not its subclasses) on continuous variables without noise
-estimation, with the constant trend and the correlations ``squar_exp``, ``abs_exp``,
-``pow_exp``, ``matern52`` and ``matern32``; :meth:`KrigingPredictor.from_smt` returns None for
-any other model, which is then predicted by SMT.
+Supported: SMT's ``KRG`` on continuous variables without noise estimation, with the constant
+trend and the correlations ``squar_exp``, ``abs_exp``, ``pow_exp``, ``matern52`` and
+``matern32``, and SMT's ``KPLS`` with the same restrictions (its correlations ``squar_exp``,
+``abs_exp`` and ``pow_exp``). A ``KPLS`` correlation is ``exp(-sum_l theta_l sum_i |w_il|^p
+|d_i|^p)`` with the PLS rotations ``w`` (``coeff_pls``, (nx, n_comp)): the ``KRG``
+correlation of the per-variable hyperparameters ``theta_i = sum_l |w_il|^p theta_l``, which
+the predictor uses. :meth:`KrigingPredictor.from_smt` returns None for any other model
+(``KPLSK``, ``GEKPLS``, ...), which is then predicted by SMT.
 """
 
 import numpy as np
@@ -31,7 +35,7 @@ class KrigingPredictor:
 
     Parameters
     ----------
-    model : smt.surrogate_models.KRG
+    model : smt.surrogate_models.KRG or smt.surrogate_models.KPLS
         A trained model; see :meth:`from_smt` for the ones supported.
 
     Examples
@@ -52,6 +56,11 @@ class KrigingPredictor:
         self.corr = model.options["corr"]
         self.power = float(model._pow_exp_power)
         self.theta = np.asarray(model.optimal_theta, dtype=float).reshape(-1)
+        from smt.surrogate_models import KPLS
+
+        if type(model) is KPLS:  # per-variable theta of the PLS components
+            self.theta = np.abs(np.asarray(model.coeff_pls, dtype=float)) ** self.power @ (
+                self.theta)
         self.x_train = np.asarray(model.X_norma, dtype=float)
         self.x_offset = np.asarray(model.X_offset, dtype=float)
         self.x_scale = np.asarray(model.X_scale, dtype=float)
@@ -76,14 +85,17 @@ class KrigingPredictor:
         Returns
         -------
         KrigingPredictor or None
-            None unless `model` is a ``KRG`` (exactly) on continuous inputs, with one
-            output, the constant trend, no noise estimation and one of the correlations
-            ``squar_exp``, ``abs_exp``, ``pow_exp``, ``matern52``, ``matern32``.
+            None unless `model` is a ``KRG`` or a ``KPLS`` (exactly, not a subclass) on
+            continuous inputs, with one output, the constant trend, no noise estimation and
+            one of the correlations ``squar_exp``, ``abs_exp``, ``pow_exp``, ``matern52``,
+            ``matern32`` (``KPLS``: the first three, a fixed ``n_comp``).
         """
-        from smt.surrogate_models import KRG
+        from smt.surrogate_models import KPLS, KRG
 
         opts = model.options
-        if type(model) is not KRG or not getattr(model, "is_continuous", False):
+        if type(model) not in (KRG, KPLS) or not getattr(model, "is_continuous", False):
+            return None
+        if type(model) is KPLS and (opts["eval_n_comp"] or opts["corr"] not in _CORR[:3]):
             return None
         if not isinstance(opts["corr"], str) or opts["corr"] not in _CORR:
             return None

@@ -40,15 +40,17 @@ def test_predictor_mean_and_variance_derivatives_match_central_differences(corr)
                                atol=1e-8)
 
 
-def _surrogate(model="KRG"):
+def _surrogate(model="KRG", corr="squar_exp"):
     lower, upper = np.array([-1.0, 0.0, 2.0]), np.array([1.0, 5.0, 3.0])
     x = lower + X * (upper - lower)
     y = np.c_[Y, np.cos(3 * X[:, 0] + 4 * X[:, 1] - 5 * X[:, 2]) * 4.0]
-    return KrigingSurrogate(lower, upper, model=model, n_start=1, seed=0).fit(x, y), lower, upper
+    sur = KrigingSurrogate(lower, upper, model=model, n_start=1, n_comp=2, corr=corr, seed=0)
+    return sur.fit(x, y), lower, upper
 
 
-def test_surrogate_derivatives_are_in_the_design_space_and_its_units():
-    sur, lower, upper = _surrogate()
+@pytest.mark.parametrize("model", ["KRG", "KPLS"])
+def test_surrogate_derivatives_are_in_the_design_space_and_its_units(model):
+    sur, lower, upper = _surrogate(model)
     assert sur.has_derivatives
     x = lower + np.random.default_rng(2).random((5, 3)) * (upper - lower)
     mean, std, dmean, dstd = sur.predict_derivatives(x)
@@ -62,7 +64,7 @@ def test_surrogate_derivatives_are_in_the_design_space_and_its_units():
 
 
 def test_surrogate_predicted_by_smt_has_no_derivatives():
-    sur, lower, _ = _surrogate("KPLS")
+    sur, lower, _ = _surrogate(corr="squar_sin_exp")
     assert not sur.has_derivatives
     with pytest.raises(ValueError, match="`predict_derivatives` needs every response"):
         sur.predict_derivatives(lower[None])
@@ -145,7 +147,9 @@ def test_infill_cycle_gives_exact_derivatives_for_numpy_kriging_only():
     sur, lower, upper = _surrogate()
     assert _derivatives(sur, sur) is not None and _derivatives(sur, None) is not None
     kpls, _, _ = _surrogate("KPLS")
-    assert _derivatives(sur, kpls) is None
+    assert _derivatives(kpls, kpls) is not None
+    by_smt, _, _ = _surrogate(corr="squar_sin_exp")
+    assert _derivatives(sur, by_smt) is None
     gek = GradientKriging(lower, upper)
     assert _derivatives(gek, None) is None
     x = lower + np.random.default_rng(4).random((3, 3)) * (upper - lower)

@@ -39,14 +39,46 @@ def _brute_force_ranks(f, cv):
     return rank
 
 
+def _textbook_crowding(f):
+    """Deb's crowding distance of one front, one objective at a time (stable sorts)."""
+    n = len(f)
+    dist = np.zeros(n)
+    if n <= 2:
+        return np.full(n, np.inf)
+    for k in range(f.shape[1]):
+        order = np.argsort(f[:, k], kind="stable")
+        fk = f[order, k]
+        with np.errstate(invalid="ignore"):
+            span = fk[-1] - fk[0]
+        for a in range(1, n - 1):
+            if span > 0 and np.isfinite(span):
+                dist[order[a]] += (fk[a + 1] - fk[a - 1]) / span
+        dist[order[0]] = dist[order[-1]] = np.inf
+    return dist
+
+
 @settings(max_examples=60, deadline=None)
 @given(arrays(float, st.tuples(st.integers(1, 25), st.integers(1, 3)),
               elements=st.integers(0, 5).map(float)),
        st.data())
 def test_fast_non_dominated_sort_matches_brute_force_definition(f, data):
-    cv = np.array(data.draw(st.lists(st.sampled_from([0.0, 0.0, 1.0, 2.5]),
+    cv = np.array(data.draw(st.lists(st.sampled_from([0.0, 0.0, 1.0, 2.5, np.inf]),
                                      min_size=len(f), max_size=len(f))))
+    f = np.where(np.asarray(data.draw(arrays(bool, f.shape))), np.inf, f)
     np.testing.assert_array_equal(fast_non_dominated_sort(f, cv), _brute_force_ranks(f, cv))
+
+
+@settings(max_examples=60, deadline=None)
+@given(arrays(float, st.tuples(st.integers(1, 30), st.integers(1, 3)),
+              elements=st.integers(0, 4).map(float)),
+       st.data())
+def test_crowding_distance_by_groups_matches_the_textbook_loop_on_each_group(f, data):
+    groups = np.array(data.draw(st.lists(st.integers(0, 4), min_size=len(f),
+                                         max_size=len(f))))
+    f = np.where(np.asarray(data.draw(arrays(bool, f.shape))), np.inf, f)
+    both = crowding_distance(f, groups=groups)
+    for g in np.unique(groups):
+        np.testing.assert_array_equal(both[groups == g], _textbook_crowding(f[groups == g]))
 
 
 def test_feasible_point_dominates_infeasible_point_with_better_objectives():
