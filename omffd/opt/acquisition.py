@@ -20,6 +20,7 @@ __all__ = [
     "log_expected_improvement",
     "log_expected_improvement_gradient",
     "log_probability_of_feasibility",
+    "log_probability_of_feasibility_gradient",
     "probability_of_feasibility",
 ]
 
@@ -218,6 +219,52 @@ def log_probability_of_feasibility(mean, std, lower=-np.inf, upper=0.0):
     inside = (mean[~pos] >= lower[~pos]) & (mean[~pos] <= upper[~pos])
     out[~pos] = np.where(inside, 0.0, -np.inf)
     return out
+
+
+def log_probability_of_feasibility_gradient(mean, std, lower=-np.inf, upper=0.0):
+    """Return the derivatives of :func:`log_probability_of_feasibility` by `mean` and `std`.
+
+    With ``a = (lower - mean) / std``, ``b = (upper - mean) / std`` and ``P = Phi(b) -
+    Phi(a)``, ``d log P / d mean = (phi(a) - phi(b)) / (std P)`` and ``d log P / d std =
+    (a phi(a) - b phi(b)) / (std P)``, each ratio ``phi / P`` taken as a difference of
+    logarithms (no overflow far outside the interval); an infinite bound contributes 0.
+
+    Parameters
+    ----------
+    mean : array_like
+        Predicted mean of the constraint.
+    std : array_like
+        Predicted standard deviation (>= 0).
+    lower, upper : array_like
+        Feasible interval, broadcast against `mean`; the default ``G <= 0``.
+
+    Returns
+    -------
+    dmean, dstd : ndarray
+        The derivatives; 0 where ``std == 0`` or the log-probability is ``-inf``.
+
+    Examples
+    --------
+    >>> dm, ds = log_probability_of_feasibility_gradient(0.0, 1.0)  # P = 1/2 at b = 0
+    >>> round(float(dm), 6), round(float(ds), 6)  # -phi(0) / (1/2), 0
+    (-0.797885, 0.0)
+    """
+    mean, std = _check(mean, std)
+    lower, upper = np.broadcast_to(lower, mean.shape), np.broadcast_to(upper, mean.shape)
+    log_p = log_probability_of_feasibility(mean, std, lower, upper)
+    dmean, dstd = np.zeros(mean.shape), np.zeros(mean.shape)
+    pos = (std > 0) & np.isfinite(log_p)
+    s, lp = std[pos], log_p[pos]
+    parts = []
+    for bound in (lower[pos], upper[pos]):
+        finite = np.isfinite(bound)
+        z = np.where(finite, (bound - mean[pos]) / s, 0.0)
+        ratio = np.where(finite, np.exp(-0.5 * z**2 - _LOG_2PI_HALF - lp), 0.0)  # phi / P
+        parts.append((ratio, z * ratio))
+    (ra, za), (rb, zb) = parts
+    dmean[pos] = (ra - rb) / s
+    dstd[pos] = (za - zb) / s
+    return dmean, dstd
 
 
 def probability_of_feasibility(mean, std, lower=-np.inf, upper=0.0):

@@ -344,6 +344,43 @@ class GradientKriging(KrigingSurrogate):
         grad = np.concatenate(out, axis=1) * (self._y_std[:, None] / (self.upper - self.lower))
         return (grad[0], grad[1]) if return_std else grad[0]
 
+    @property
+    def has_derivatives(self):
+        """Whether :meth:`predict_derivatives` is available: once fitted (bool)."""
+        return bool(self._models)
+
+    def predict_derivatives(self, x):
+        """Predict every response at `x` with the gradients of its mean and deviation.
+
+        The interface of :meth:`KrigingSurrogate.predict_derivatives
+        <omffd.opt.surrogate.KrigingSurrogate.predict_derivatives>` (the infill polish's
+        exact derivatives): :meth:`predict` and :meth:`predict_gradient` with the deviation.
+
+        Parameters
+        ----------
+        x : (n, n_var) array_like
+            Points to predict at.
+
+        Returns
+        -------
+        mean, std : (n, n_resp) ndarray
+            As :meth:`predict`.
+        dmean, dstd : (n, n_resp, n_var) ndarray
+            Their derivatives with respect to `x` (``dstd`` is 0 where ``std`` is 0).
+
+        Examples
+        --------
+        >>> x = np.linspace(0.0, 2.0, 4)[:, None]
+        >>> sur = GradientKriging([0.0], [2.0]).fit(x, np.sin(x), np.cos(x)[:, :, None])
+        >>> mean, std, dmean, dstd = sur.predict_derivatives(np.array([[0.5]]))
+        >>> print(f"{dmean[0, 0, 0]:.3f} {np.cos(0.5):.3f}")
+        0.878 0.878
+        """
+        self._require_fit()
+        mean, std = self.predict(x)
+        dmean, dstd = self.predict_gradient(x, return_std=True)
+        return mean, std, dmean, dstd
+
     def covariance(self, x):
         """Return the posterior covariance of each response between the points `x`.
 

@@ -17,7 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from omffd._messages import plain
-from omffd.opt.acquisition import log_expected_improvement, log_expected_improvement_gradient
+from omffd.opt.acquisition import (
+    log_expected_improvement,
+    log_expected_improvement_gradient,
+    log_probability_of_feasibility,
+    log_probability_of_feasibility_gradient,
+)
 from omffd.opt.candidates import infill_constraints, nearest_distance, pick_candidates
 from omffd.opt.dominance import constraint_violation
 from omffd.opt.genetic_algorithm import nsga2
@@ -100,18 +105,30 @@ def _criterion_derivatives(predict_derivatives, f_min, con_lower, con_upper, con
                            pof_min, lower, span, u_failed, failure_radius, margin=0.0):
     """Return ``j -> gradient(x) -> (obj, g, dobj, dg)`` of the criteria of `_objectives`.
 
-    Criterion 0 is the predicted mean, 1 ``-log EI`` (floored); ``g`` their infill
-    constraints in ``"mean"`` mode (the active side of each interval, `margin` standard
-    deviations inside it; the failure balls). None without `predict_derivatives` or in
-    ``"pof"`` mode (the polish then takes forward differences).
+    Criterion 0 is the predicted mean, 1 ``-log EI`` (floored; plus ``log PoF`` in
+    ``"pof"`` mode); ``g`` their infill constraints: in ``"mean"`` mode the active side of
+    each interval, `margin` standard deviations inside it, in ``"pof"`` mode ``log pof_min -
+    log PoF``; and the failure balls. None without `predict_derivatives` (the polish then
+    takes forward differences).
     """
-    if predict_derivatives is None or constraint_mode != "mean":
+    if predict_derivatives is None:
         return None
+    pof = constraint_mode == "pof"
+
+    def log_pof(cm, cs, dcm, dcs):
+        """Return the summed log PoF of the constraints (n,) and its x-gradient (n, n_var)."""
+        lp = log_probability_of_feasibility(cm, cs, con_lower, con_upper).sum(axis=1)
+        dm, ds = log_probability_of_feasibility_gradient(cm, cs, con_lower, con_upper)
+        return lp, np.einsum("nc,ncv->nv", dm, dcm) + np.einsum("nc,ncv->nv", ds, dcs)
 
     def constraints(x, cm, cs, dcm, dcs):
         n = x.shape[0]
         cols, dcols = [np.zeros((n, 0))], [np.zeros((n, 0, x.shape[1]))]
-        if cm.shape[1]:
+        if cm.shape[1] and pof:
+            lp, dlp = log_pof(cm, cs, dcm, dcs)
+            cols.append((np.log(pof_min) - lp)[:, None])
+            dcols.append(-dlp[:, None, :])
+        elif cm.shape[1]:
             lo, hi = con_lower - cm + margin * cs, cm + margin * cs - con_upper
             use_hi = hi >= lo
             cols.append(np.where(use_hi, hi, lo))
@@ -134,8 +151,11 @@ def _criterion_derivatives(predict_derivatives, f_min, con_lower, con_upper, con
                 return fm, g, dfm, dg
             lei = log_expected_improvement(fm, fs, f_min)
             dm, ds = log_expected_improvement_gradient(fm, fs, f_min)
-            dlei = np.where((lei > _LOG_FLOOR)[:, None], dm[:, None] * dfm + ds[:, None] * dfs,
-                            0.0)
+            dlei = dm[:, None] * dfm + ds[:, None] * dfs
+            if pof and cm.shape[1]:
+                lp, dlp = log_pof(cm, cs, dcm, dcs)
+                lei, dlei = lei + lp, dlei + dlp
+            dlei = np.where((lei > _LOG_FLOOR)[:, None], dlei, 0.0)
             return -np.maximum(lei, _LOG_FLOOR), g, -dlei, dg
 
         return gradient
@@ -222,8 +242,9 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
     predict_derivatives : callable, optional
         ``predict_derivatives(x) -> (f_mean, f_std, c_mean, c_std, df_mean, df_std, dc_mean,
         dc_std)``: `predict`'s values and their derivatives by ``x``, shapes as `predict`'s
-        plus (n, n_var) and (n, n_con, n_var). Given (and in ``"mean"`` constraint mode), the
-        polish uses these exact derivatives of its criteria instead of forward differences.
+        plus (n, n_var) and (n, n_con, n_var). Given, the polish uses these exact
+        derivatives of its criteria (in either constraint mode) instead of forward
+        differences.
 
     Returns
     -------

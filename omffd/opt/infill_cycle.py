@@ -204,12 +204,22 @@ class InfillCycle:
         """Search the next batch over the fitted models."""
         lay, opts, ok = self.layout, self.options, s.success
         empty = np.zeros((0, 0))
+        last = []  # (x, prediction) of the last call
 
         def predict(x):
+            # the believer's criterion predicts at x, then its believed prediction at the
+            # same x again: the second call reuses the first (read-only arrays)
+            if last and last[0][0].shape == x.shape and np.array_equal(last[0][0], x):
+                return last[0][1]
             fm, fs = sur.predict(x)
             if sur_c is None:
-                return fm, fs, empty.reshape(x.shape[0], 0), empty.reshape(x.shape[0], 0)
-            return (fm, fs, *sur_c.predict(x))
+                out = fm, fs, empty.reshape(x.shape[0], 0), empty.reshape(x.shape[0], 0)
+            else:
+                out = (fm, fs, *sur_c.predict(x))
+            for a in out:
+                a.flags.writeable = False
+            last[:] = [(np.array(x), out)]
+            return out
 
         viol = s.violation(lay.con_lower, lay.con_upper)
         feas = viol <= opts["feasibility_tol"]

@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 from smt.surrogate_models import KRG
 
-from omffd.opt.acquisition import log_expected_improvement, log_expected_improvement_gradient
+from omffd.opt.acquisition import (
+    log_expected_improvement,
+    log_expected_improvement_gradient,
+    log_probability_of_feasibility,
+    log_probability_of_feasibility_gradient,
+)
 from omffd.opt.gradient_kriging import GradientKriging
 from omffd.opt.infill import _criterion_derivatives, _objectives
 from omffd.opt.infill_cycle import _derivatives
@@ -90,16 +95,14 @@ def test_log_ei_derivatives_are_zero_without_spread():
     assert dm.tolist() == [0.0, 0.0] and ds.tolist() == [0.0, 0.0]
 
 
-def _settings(lower, upper, u_failed):
+def _settings(lower, upper, u_failed, mode="mean"):
     # con_lower, con_upper, mode, pof_min, lower, span, u_failed, failure_radius
-    return (np.array([-1.0]), np.array([0.5]), "mean", 0.1, lower, upper - lower, u_failed,
+    return (np.array([-1.0]), np.array([0.5]), mode, 0.1, lower, upper - lower, u_failed,
             0.3)
 
 
-@pytest.mark.parametrize("j", [0, 1])
-def test_polish_criteria_derivatives_match_central_differences(j):
-    sur, lower, upper = _surrogate()
-
+def _predictions(sur):
+    """The polish's ``predict`` and ``predict_derivatives``: response 0, response 1 / 4."""
     def predict(x):
         m, s = sur.predict(x)
         return m[:, 0], s[:, 0], m[:, 1:] / 4.0, s[:, 1:] / 4.0
@@ -109,21 +112,69 @@ def test_polish_criteria_derivatives_match_central_differences(j):
         return (m[:, 0], s[:, 0], m[:, 1:] / 4.0, s[:, 1:] / 4.0, dm[:, 0], ds[:, 0],
                 dm[:, 1:] / 4.0, ds[:, 1:] / 4.0)
 
+    return predict, predict_derivatives
+
+
+@pytest.mark.parametrize("mode", ["mean", "pof"])
+@pytest.mark.parametrize("j", [0, 1])
+def test_polish_criteria_derivatives_match_central_differences(j, mode):
+    sur, lower, upper = _surrogate()
+    predict, predict_derivatives = _predictions(sur)
     u_failed = np.array([[0.5, 0.5, 0.5]])
-    settings = _settings(lower, upper, u_failed)
+    settings = _settings(lower, upper, u_failed, mode)
     f_min = float(np.min(sur.predict(lower + X * (upper - lower))[0][:, 0]))
     crit = _objectives(predict, f_min, *settings, margin=1.0)
     grad = _criterion_derivatives(predict_derivatives, f_min, *settings, margin=1.0)(j)
     x = lower + np.random.default_rng(3).random((6, 3)) * (upper - lower)
     obj, g, dobj, dg = grad(x)
     ref_f, ref_g = crit(x)
+    assert g.shape == (6, 2)  # the constraint (interval side or log PoF) and the failure ball
     np.testing.assert_allclose(obj, ref_f[:, j], rtol=1e-12)
     np.testing.assert_allclose(g, ref_g, rtol=1e-12)
     np.testing.assert_allclose(dobj, _central(lambda u: crit(u)[0][:, j], x), rtol=1e-5,
                                atol=1e-6)
     np.testing.assert_allclose(dg, _central(lambda u: crit(u)[1], x), rtol=1e-5, atol=1e-6)
-    assert _criterion_derivatives(predict_derivatives, f_min, *settings[:2], "pof",
-                                  *settings[3:]) is None
+
+
+@pytest.mark.parametrize("m, s, lo, hi", [(0.3, 0.5, -np.inf, 0.0), (5.0, 0.5, -np.inf, 0.0),
+                                          (-3.0, 0.2, -1.0, 1.0), (0.2, 2.0, -1.0, 1.0),
+                                          (30.0, 1.0, -np.inf, 0.0), (-0.5, 0.3, 0.0, np.inf)])
+def test_log_pof_derivatives_match_central_differences(m, s, lo, hi):
+    dm, ds = log_probability_of_feasibility_gradient(m, s, lo, hi)
+    h = 1e-6
+    fd_m = (log_probability_of_feasibility(m + h, s, lo, hi)
+            - log_probability_of_feasibility(m - h, s, lo, hi)) / (2 * h)
+    fd_s = (log_probability_of_feasibility(m, s + h, lo, hi)
+            - log_probability_of_feasibility(m, s - h, lo, hi)) / (2 * h)
+    np.testing.assert_allclose(dm, fd_m, rtol=1e-6)
+    np.testing.assert_allclose(ds, fd_s, rtol=1e-6)
+
+
+def test_log_pof_derivatives_are_zero_without_spread():
+    dm, ds = log_probability_of_feasibility_gradient([1.0, -1.0], [0.0, 0.0])
+    assert dm.tolist() == [0.0, 0.0] and ds.tolist() == [0.0, 0.0]
+
+
+def test_gek_derivatives_match_central_differences():
+    lower, upper = np.array([-1.0, 0.0, 2.0]), np.array([1.0, 5.0, 3.0])
+    x = lower + X * (upper - lower)
+    y = np.c_[Y, np.cos(3 * X[:, 0] + 4 * X[:, 1] - 5 * X[:, 2])]
+    arg = 3 * X[:, 0] + 4 * X[:, 1] - 5 * X[:, 2]
+    dy = np.stack([np.c_[8 * np.cos(8 * X[:, 0]) * np.cos(5 * X[:, 1]),
+                         -5 * np.sin(8 * X[:, 0]) * np.sin(5 * X[:, 1]), 4 * np.cos(4 * X[:, 2])],
+                   -np.sin(arg)[:, None] * [3.0, 4.0, -5.0]], axis=1) / (upper - lower)
+    dy[::2] = np.nan  # every other sample without its derivatives
+    sur = GradientKriging(lower, upper, seed=0).fit(x, y, dy)
+    assert sur.has_derivatives
+    xt = lower + np.random.default_rng(2).random((5, 3)) * (upper - lower)
+    mean, std, dmean, dstd = sur.predict_derivatives(xt)
+    ref_mean, ref_std = sur.predict(xt)
+    np.testing.assert_allclose(mean, ref_mean, rtol=1e-12)
+    np.testing.assert_allclose(std, ref_std, rtol=1e-12)
+    np.testing.assert_allclose(dmean, _central(lambda u: sur.predict(u)[0], xt), rtol=1e-6,
+                               atol=1e-7)
+    np.testing.assert_allclose(dstd, _central(lambda u: sur.predict(u)[1], xt), rtol=1e-6,
+                               atol=1e-7)
 
 
 def test_local_minimize_with_exact_derivatives_reaches_the_same_optimum_in_one_point_calls():
@@ -143,7 +194,7 @@ def test_local_minimize_with_exact_derivatives_reaches_the_same_optimum_in_one_p
     np.testing.assert_allclose(x_fd, x, atol=1e-6)
 
 
-def test_infill_cycle_gives_exact_derivatives_for_numpy_kriging_only():
+def test_infill_cycle_gives_exact_derivatives_for_every_model_predicted_in_numpy():
     sur, lower, upper = _surrogate()
     assert _derivatives(sur, sur) is not None and _derivatives(sur, None) is not None
     kpls, _, _ = _surrogate("KPLS")
@@ -151,7 +202,9 @@ def test_infill_cycle_gives_exact_derivatives_for_numpy_kriging_only():
     by_smt, _, _ = _surrogate(corr="squar_sin_exp")
     assert _derivatives(sur, by_smt) is None
     gek = GradientKriging(lower, upper)
-    assert _derivatives(gek, None) is None
+    assert _derivatives(gek, None) is None  # not fitted
+    gek.fit(lower + X * (upper - lower), Y)
+    assert _derivatives(gek, None) is not None
     x = lower + np.random.default_rng(4).random((3, 3)) * (upper - lower)
     out = _derivatives(sur, None)(x)
     assert [a.shape for a in out] == [(3,), (3,), (3, 0), (3, 0), (3, 3), (3, 3), (3, 0, 3),
