@@ -1,7 +1,8 @@
 """Time one surrogate cycle: kriging fits for 17 variables x 161 samples plus the infill search.
 
 Usage: ``python benchmarks/bench_opt_cycle.py [--objectives 1] [--constraints 1]
-[--smt-predict] [--fd-polish] [--driver]``; prints JSON. One cycle is what the driver does
+[--model KRG|KPLS|GEK] [--constraint-mode mean|pof] [--smt-predict] [--fd-polish]
+[--driver]``; prints JSON. One cycle is what the driver does
 between two batches (:class:`omffd.opt.infill_cycle.InfillCycle`): fit one kriging model per
 objective and per constraint, then the NSGA-II infill search, its SLSQP polish and the batch of
 4 (kriging believer). Goals: one objective and one constraint <= 20 s; two objectives and two
@@ -13,7 +14,10 @@ NumPy predictor of the fitted parameters (the behaviour before 2026-12-24), for 
 figure in one checkout. ``--fd-polish`` makes the infill polish take forward differences of
 its criteria (the behaviour before the evening of 2026-12-24) instead of the kriging's exact
 derivatives; the JSON gives the time spent in the polish (``polish_s``) and its criterion
-calls apart. ``--driver`` times whole driver runs instead (a 9-variable quadratic
+calls apart. ``--model GEK`` gives every sample the exact derivatives of its objective and
+constraint (one objective, one constraint) and fits the gradient-enhanced kriging
+(``gradients``, ``gek_max_gradients=40``); ``--constraint-mode pof`` multiplies the EI by the
+probability of feasibility. ``--driver`` times whole driver runs instead (a 9-variable quadratic
 with one constraint, ``--n-samples`` evaluations of which 81 initial, polish from the start)
 and prints the median fit, infill, evaluation and bookkeeping time per cycle, with and without
 the NumPy predictor.
@@ -44,6 +48,16 @@ def objectives(x, n_obj):
 def constraints(x, n_con):
     g = [0.5 - np.sum(x[:, :4], axis=1) / 4, np.sum(x[:, 4:8], axis=1) / 4 - 0.8]
     return np.array(g[:n_con]).T.reshape(len(x), n_con)
+
+
+def gradients(x):
+    """Derivatives (n, 1, d) of the first objective and of the first constraint."""
+    df = 2.0 * (x - 0.3)
+    df[:, 0] += 1.8 * np.cos(6 * x[:, 0]) * x[:, 1]
+    df[:, 1] += 0.3 * np.sin(6 * x[:, 0])
+    dc = np.zeros_like(x)
+    dc[:, :4] = -0.25
+    return df[:, None, :], dc[:, None, :]
 
 
 def smt_predict(on):
@@ -107,7 +121,8 @@ def main():
     parser.add_argument("--objectives", type=int, default=1, choices=(1, 2, 3))
     parser.add_argument("--constraints", type=int, default=1, choices=(0, 1, 2))
     parser.add_argument("--n-start", type=int, default=2)
-    parser.add_argument("--model", default="KRG", choices=("KRG", "KPLS"))
+    parser.add_argument("--model", default="KRG", choices=("KRG", "KPLS", "GEK"))
+    parser.add_argument("--constraint-mode", default="mean", choices=("mean", "pof"))
     parser.add_argument("--batch", type=int, default=4)
     parser.add_argument("--smt-predict", action="store_true")
     parser.add_argument("--driver", action="store_true")
@@ -122,14 +137,22 @@ def main():
     d, n_obj, n_con = args.n_var, args.objectives, args.constraints
     x = LHS(xlimits=np.c_[np.zeros(d), np.ones(d)], criterion="ese", seed=0)(args.n_samples)
     f, c = objectives(x, n_obj), constraints(x, n_con)
+    gek = args.model == "GEK"
+    if gek and (n_obj, n_con) != (1, 1):
+        parser.error("--model GEK needs --objectives 1 --constraints 1")
+    df, dc = gradients(x) if gek else (None, None)
     samples = SampleSet(d, n_con, n_obj)
-    for xi, fi, ci in zip(x, f, c):
-        samples.add(xi, fi, ci, True, "evaluated", 0)
+    for i, (xi, fi, ci) in enumerate(zip(x, f, c)):
+        samples.add(xi, fi, ci, True, "evaluated", 0,
+                    **({"df": df[i], "dc": dc[i]} if gek else {}))
     layout = SimpleNamespace(lower=np.zeros(d), upper=np.ones(d), n_var=d, n_obj=n_obj,
                              n_con=n_con, con_lower=np.full(n_con, -np.inf),
                              con_upper=np.zeros(n_con))
-    options = SurrogateDriver(n_start=args.n_start, surrogate=args.model, seed=0,
-                              batch_size=args.batch).options
+    options = SurrogateDriver(n_start=args.n_start, seed=0, batch_size=args.batch,
+                              surrogate="KRG" if gek else args.model,
+                              constraint_mode=args.constraint_mode,
+                              **({"gradients": True, "gek_max_gradients": 40} if gek else {})
+                              ).options
     ref = None
     if n_obj > 1:
         ok = np.all(c <= 0, axis=1)
@@ -144,6 +167,7 @@ def main():
     print(json.dumps({
         "n_var": d, "n_samples": args.n_samples, "n_obj": n_obj, "n_con": n_con,
         "model": args.model, "n_start": args.n_start,
+        "constraint_mode": args.constraint_mode,
         "predict": "SMT" if args.smt_predict else "NumPy", "fit_s": cycle.timing["fit_time"],
         "infill_s": cycle.timing["infill_time"], "cycle_s": t_cycle,
         "polish": "forward differences" if args.fd_polish else "exact derivatives",

@@ -5,11 +5,11 @@ Runs the hierarchical wing drag minimization of ``omffd wing`` (the coarse level
 with the effort of a named budget (``--budget paper``: 2 hyperparameter starts, NSGA-II 100 x
 100, ``KRG`` coarse and ``KPLS`` fine; ``default``: 1 start, NSGA-II 60 x 50), the volume-only
 constraint set (``--constraints paper``) and no SLSQP reference, into a temporary folder, and
-prints per level the driver's wall time split into: the model evaluations (with the driver's
-recording of each sample), the kriging fits, the infill searches (NSGA-II, polish, believer
-batch), the Sobol analysis at the end of the level and the rest (bookkeeping: setup, the
-optimizer's tell, the result). The evaluations are timed around the driver's batch
-evaluation, the fits and searches are those the driver records per cycle in its history.
+prints per level the driver's time, wall and CPU (the process's own, less sensitive to the
+load of a shared machine), split into: the model evaluations (with the driver's recording of
+each sample), the kriging fits, the infill searches (NSGA-II, polish, believer batch), the
+Sobol analysis at the end of the level and the rest (bookkeeping: setup, the optimizer's
+tell, the result); "overhead" is the driver's time less the evaluations.
 
 Usage: ``python benchmarks/bench_wing_budget.py [--budget paper default] [--seed 0]
 [--constraints paper] [--json out.json]``. About 2-4 minutes per budget on one core.
@@ -26,78 +26,52 @@ import json  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 
-import numpy as np  # noqa: E402
-
 from omffd.cases.wing_study import WingStudy  # noqa: E402
 from omffd.opt.infill_cycle import InfillCycle  # noqa: E402
 from omffd.opt.surrogate_driver import SurrogateDriver  # noqa: E402
 
-TIMES = {"driver": [], "evaluations": 0.0, "sobol": 0.0}
+#: Wall and CPU seconds of the timed methods, per level (a list entry per driver run).
+PARTS = ("driver", "evaluations", "fits", "infill", "sobol")
+TIMES = []
 
 
 def _timed(cls, name, key):
-    """Add the time of every call of ``cls.name`` to ``TIMES[key]``."""
+    """Add the wall and CPU time of every call of ``cls.name`` to the current level's `key`."""
     original = getattr(cls, name)
 
     def wrapper(*args, **kwargs):
-        t0 = time.perf_counter()
+        if key == "driver":
+            TIMES.append({k: [0.0, 0.0] for k in PARTS})
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             return original(*args, **kwargs)
         finally:
-            dt = time.perf_counter() - t0
-            if isinstance(TIMES[key], list):
-                TIMES[key].append(dt)
-            else:
-                TIMES[key] += dt
+            TIMES[-1][key][0] += time.perf_counter() - t0
+            TIMES[-1][key][1] += time.process_time() - c0
 
     setattr(cls, name, wrapper)
 
 
-def _level_rows(result, driver_s, eval_s, sobol_s):
-    rows = []
-    for label, res, wall, ev, sob in zip(("coarse", "fine"), result.levels.levels, driver_s,
-                                         eval_s, sobol_s):
-        hist = res.history
-        fits = sum(h["fit_time"] for h in hist)
-        infill = sum(h["infill_time"] for h in hist)
-        rows.append({"level": label, "evaluations": int(res.n_evaluations),
-                     "cycles": len(hist), "driver_s": wall, "evaluation_s": ev,
-                     "fit_s": fits, "infill_s": infill, "sobol_s": sob,
-                     "rest_s": wall - ev - fits - infill - sob,
-                     "overhead_s": wall - ev,
-                     "best_CD": float(res.f_model[res.best_index]),
-                     "max_fit_cycle_s": max(h["fit_time"] for h in hist),
-                     "median_infill_cycle_s": float(np.median([h["infill_time"]
-                                                               for h in hist]))})
-    return rows
-
-
 def run(budget, seed, constraints):
-    """Run one study and return its per-level rows and its total time."""
-    TIMES.update(driver=[], evaluations=0.0, sobol=0.0)
-    evals, sobols, t_eval, t_sob = [], [], 0.0, 0.0
-
-    original_run = SurrogateDriver.run
-
-    def level_run(self):
-        nonlocal t_eval, t_sob
-        out = original_run(self)
-        evals.append(TIMES["evaluations"] - t_eval)
-        sobols.append(TIMES["sobol"] - t_sob)
-        t_eval, t_sob = TIMES["evaluations"], TIMES["sobol"]
-        return out
-
-    SurrogateDriver.run = level_run
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            study = WingStudy(os.path.join(tmp, "run"), budget, seed=seed, reference=False,
-                              progress=False, constraints=constraints)
-            t0 = time.perf_counter()
-            result = study.run()
-            total = time.perf_counter() - t0
-    finally:
-        SurrogateDriver.run = original_run
-    return _level_rows(result, TIMES["driver"], evals, sobols), total
+    """Run one study; return its per-level rows and its wall and CPU time."""
+    TIMES.clear()
+    with tempfile.TemporaryDirectory() as tmp:
+        study = WingStudy(os.path.join(tmp, "run"), budget, seed=seed, reference=False,
+                          progress=False, constraints=constraints)
+        t0, c0 = time.perf_counter(), time.process_time()
+        result = study.run()
+        total = (time.perf_counter() - t0, time.process_time() - c0)
+    rows = []
+    for label, res, times in zip(("coarse", "fine"), result.levels.levels, TIMES):
+        row = {"level": label, "evaluations": int(res.n_evaluations),
+               "cycles": len(res.history), "best_CD": float(res.f_model[res.best_index])}
+        for j, clock in enumerate(("wall", "cpu")):
+            t = {k: v[j] for k, v in times.items()}
+            t["rest"] = t["driver"] - sum(t[k] for k in PARTS[1:])
+            t["overhead"] = t["driver"] - t["evaluations"]
+            row[clock] = t
+        rows.append(row)
+    return rows, total
 
 
 def main():
@@ -109,25 +83,29 @@ def main():
     args = parser.parse_args()
     _timed(SurrogateDriver, "run", "driver")
     _timed(SurrogateDriver, "_evaluate_batch", "evaluations")
+    _timed(InfillCycle, "_fit", "fits")
+    _timed(InfillCycle, "_search", "infill")
     _timed(InfillCycle, "significance", "sobol")
     out = []
-    head = (f"{'budget':8} {'level':7} {'evals':>5} {'driver':>7} {'evals s':>7} "
-            f"{'fits':>6} {'infill':>6} {'sobol':>6} {'rest':>6} {'overhead':>8} "
-            f"{'best CD':>9}")
+    cols = ("driver", "evaluations", "fits", "infill", "sobol", "rest", "overhead")
+    head = (f"{'budget':8} {'level':7} {'clock':5} {'evals':>5} "
+            + " ".join(f"{c[:8]:>8}" for c in cols) + f" {'best CD':>9}")
     lines = [head, "-" * len(head)]
     for budget in args.budget:
         load = os.getloadavg()[0]
         rows, total = run(budget, args.seed, args.constraints)
         for r in rows:
-            lines.append(f"{budget:8} {r['level']:7} {r['evaluations']:5d} "
-                         f"{r['driver_s']:7.1f} {r['evaluation_s']:7.1f} {r['fit_s']:6.1f} "
-                         f"{r['infill_s']:6.1f} {r['sobol_s']:6.1f} {r['rest_s']:6.1f} "
-                         f"{r['overhead_s']:8.1f} {r['best_CD']:9.4f}")
-        both = sum(r["driver_s"] for r in rows)
-        lines.append(f"{budget:8} both    {'':5} {both:7.1f}  (whole study {total:.1f} s, "
-                     f"load {load:.1f} -> {os.getloadavg()[0]:.1f})")
-        out.append({"budget": budget, "seed": args.seed, "levels": rows, "study_s": total,
-                    "drivers_s": both, "load": [load, os.getloadavg()[0]]})
+            for clock in ("wall", "cpu"):
+                lines.append(f"{budget:8} {r['level']:7} {clock:5} {r['evaluations']:5d} "
+                             + " ".join(f"{r[clock][c]:8.1f}" for c in cols)
+                             + f" {r['best_CD']:9.4f}")
+        both = [sum(r[c]["driver"] for r in rows) for c in ("wall", "cpu")]
+        lines.append(f"{budget:8} both levels: {both[0]:.1f} s wall, {both[1]:.1f} s CPU; "
+                     f"whole study {total[0]:.1f} s wall, {total[1]:.1f} s CPU; load "
+                     f"{load:.1f} -> {os.getloadavg()[0]:.1f}")
+        out.append({"budget": budget, "seed": args.seed, "levels": rows,
+                    "study_s": total, "drivers_s": both,
+                    "load": [load, os.getloadavg()[0]]})
     print("\n".join(lines))
     if args.json:
         with open(args.json, "w") as f:
