@@ -111,9 +111,14 @@ class KrigingPredictor:
         n, nt, nx = xn.shape[0], self.x_train.shape[0], self.x_train.shape[1]
         r = np.empty((n, nt))
         step = max(_CHUNK // max(nt * nx, 1), 1)
+        square = self.corr not in ("matern52", "matern32") and self.power == 2.0
         for i in range(0, n, step):  # chunks of points bound the memory
-            diff = np.abs(xn[i:i + step, None, :] - self.x_train[None, :, :])
-            r[i:i + step] = self._kernel(diff)
+            diff = xn[i:i + step, None, :] - self.x_train[None, :, :]
+            if square:  # the squared differences in place: |d|^2 is d^2 exactly
+                np.square(diff, out=diff)
+                r[i:i + step] = np.exp(-(diff @ self.theta))
+            else:
+                r[i:i + step] = self._kernel(np.abs(diff, out=diff))
         return r
 
     def _kernel(self, diff):
