@@ -285,8 +285,8 @@ class InfillCycle:
 def _derivatives(sur, sur_c):
     """Return the exact ``predict_derivatives`` of one objective's models, or None.
 
-    None unless every model is a :class:`KrigingSurrogate` predicted in NumPy (not a GEK,
-    not ``KPLS``): the polish then takes forward differences.
+    None unless every model has them (``has_derivatives``: ``KRG`` and ``KPLS`` predicted in
+    NumPy, a fitted GEK); otherwise the polish takes forward differences.
     """
     models = [sur] + ([] if sur_c is None else [sur_c])
     if not all(isinstance(m, KrigingSurrogate) and m.has_derivatives for m in models):

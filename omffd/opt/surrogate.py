@@ -4,9 +4,9 @@
 response column on inputs normalized to the unit cube, with BLAS limited to one thread while
 training (threaded BLAS makes SMT's small dense factorizations many times slower), and predicts
 means and standard deviations for all responses at once: in NumPy from the fitted parameters
-(:class:`omffd.opt.kriging_predictor.KrigingPredictor`, several times faster than SMT's
-``predict_values`` and ``predict_variances`` on a few points) where the model allows it, by
-SMT otherwise.
+(:class:`omffd.opt.kriging_predictor.KrigingPredictor`, ``KRG`` and ``KPLS``, several times
+faster than SMT's ``predict_values`` and ``predict_variances`` on a few points) where the
+model allows it, by SMT otherwise.
 """
 
 import numpy as np
@@ -298,7 +298,8 @@ class KrigingSurrogate:
         Raises
         ------
         ValueError
-            If a response is predicted by SMT (``has_derivatives`` is False, e.g. ``KPLS``).
+            If a response is predicted by SMT (``has_derivatives`` is False, e.g. a
+            ``KPLS`` with ``eval_n_comp`` or a kernel the NumPy predictor does not have).
         """
         if not self.has_derivatives:
             raise ValueError("`predict_derivatives` needs every response predicted in NumPy "
