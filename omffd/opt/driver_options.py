@@ -206,13 +206,19 @@ def declare_driver_options(opt):
                      "all; None fits every derivative. Bounds the order of the GEK's "
                      "covariance (samples + this times the variables), hence its fit time.")
     opt.declare("gradient_polish", default=0.0, types=float, lower=0.0, upper=1.0,
-                desc="With gradients and one objective: once the evaluations left are at "
-                     "most this fraction of the infill budget (max_evaluations less the "
-                     "initial design), or after polish_stall cycles without improvement, "
-                     "run SLSQP on the model itself (its total derivatives, bounds and "
-                     "constraints exact) from the best feasible sample, one sample per point "
-                     "it asks, until it ends or the budget does (see "
+                desc="One objective: once the evaluations left are at most this fraction of "
+                     "the infill budget (max_evaluations less the initial design), or after "
+                     "polish_stall cycles without improvement, run SLSQP on the model itself "
+                     "(its values; bounds and constraints exact; the derivatives as "
+                     "polish_derivatives says) from the best feasible sample, one sample per "
+                     "point it asks, until it ends or the budget does (see "
                      "omffd.opt.polish_phase.PolishPhase); 0: never.")
+    opt.declare("polish_derivatives", default="auto", values=("auto", "model", "kriging"),
+                desc="Derivatives of the gradient polish: 'model' the model's total "
+                     "derivatives (needs gradients), 'kriging' those of the kriging means of "
+                     "the objective and constraints refitted after every polish sample (no "
+                     "derivative of the model: omffd.opt.kriging_gradients), 'auto' the "
+                     "model's with gradients, the kriging's without.")
     opt.declare("polish_stall", default=None, types=int, allow_none=True, lower=1,
                 desc="With gradient_polish: also start the polish as soon as the best "
                      "feasible value has not improved over this many consecutive infill "

@@ -60,6 +60,11 @@ class GradientPolish:
         SLSQP iterations at most.
     feasibility_tol : float
         Constraint violation accepted for ``best_x``.
+    step_tol : float
+        End SLSQP (message "step below step_tol") when it asks for a point closer than this
+        (Euclidean, unit cube of the bounds) to one it has evaluated: with inexact derivatives
+        its line search otherwise shrinks its step towards the last iterate, one sample per
+        step. 0: never.
 
     Attributes
     ----------
@@ -85,7 +90,7 @@ class GradientPolish:
     """
 
     def __init__(self, x0, start, lower, upper, con_lower=(), con_upper=(), f_scale=1.0,
-                 max_iter=1000, feasibility_tol=1e-9):
+                 max_iter=1000, feasibility_tol=1e-9, step_tol=0.0):
         self.lower = np.asarray(lower, dtype=float).reshape(-1)
         self.upper = np.asarray(upper, dtype=float).reshape(-1)
         self._span = self.upper - self.lower
@@ -97,7 +102,7 @@ class GradientPolish:
         if not (np.isfinite(f_scale) and f_scale > 0):
             raise ValueError(f"`f_scale` must be a positive number, got {plain(f_scale)}.")
         x0 = np.asarray(x0, dtype=float).reshape(self.lower.size)
-        self.feasibility_tol = float(feasibility_tol)
+        self.feasibility_tol, self.step_tol = float(feasibility_tol), float(step_tol)
         self.f_scale, self.f0 = float(f_scale), float(start[0])
         self._u0 = np.clip((x0 - self.lower) / self._span, 0.0, 1.0)
         self._memo = {}
@@ -202,6 +207,10 @@ class GradientPolish:
         u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
         key = u.tobytes()
         if key not in self._memo:
+            if self.step_tol > 0 and min(np.linalg.norm(u - np.frombuffer(k)) for k in
+                                         self._memo) < self.step_tol:
+                self.message = "step below step_tol"
+                raise _Stop(self.message)
             self._requests.put(("point", self._to_design(u)))
             ans = self._answers.get()
             if ans is None:

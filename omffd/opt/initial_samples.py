@@ -168,19 +168,21 @@ def initial_case_points(layout, cases, msginfo):
     return np.array(pts).reshape(-1, layout.n_var)
 
 
-def latin_hypercube(lower, upper, n, criterion="ese", seed=None):
+def latin_hypercube(lower, upper, n, criterion="ese", seed=None, n_default=None):
     """Return an SMT Latin hypercube of `n` points in the box ``[lower, upper]``.
 
     Parameters
     ----------
     lower, upper : (n_var,) ndarray
         Bounds.
-    n : int
-        Number of points (0: none).
+    n : int or None
+        Number of points (0: none; None: `n_default`).
     criterion : str
         SMT's LHS criterion (the ``doe_criterion`` option).
     seed : int, optional
         Seed of the design.
+    n_default : int, optional
+        Number of points when `n` is None (e.g. the optimizer's 10 per variable).
 
     Returns
     -------
@@ -192,7 +194,8 @@ def latin_hypercube(lower, upper, n, criterion="ese", seed=None):
     >>> doe.shape, bool(np.all((doe >= 0.0) & (doe <= 1.0)))
     ((5, 2), True)
     """
-    if n == 0:
+    n = n_default if n is None else n
+    if not n:
         return np.zeros((0, np.size(lower)))
     from smt.sampling_methods import LHS
 

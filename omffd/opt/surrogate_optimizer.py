@@ -12,9 +12,10 @@ The samples of an earlier run (:meth:`SurrogateOptimizer.resume`) are replayed: 
 proposed again is taken from them, not asked, so with the same seed and options the run
 proposes and fits exactly what an uninterrupted run would.
 
-With the model's derivatives, option ``gradient_polish`` ends the run with SLSQP on the model
-from the best feasible sample (:class:`~omffd.opt.polish_phase.PolishPhase`): one point per
-ask, each a sample (one cycle and history entry each, ``"phase": "polish"``), replayed too.
+Option ``gradient_polish`` ends the run with SLSQP on the model from the best feasible sample
+(:class:`~omffd.opt.polish_phase.PolishPhase`; the model's derivatives or the kriging's): one
+point per ask, each a sample (one cycle and history entry each, ``"phase": "polish"``),
+replayed too.
 """
 
 import logging
@@ -24,12 +25,12 @@ import time
 import numpy as np
 
 from omffd.opt.driver_options import optimizer_options
-from omffd.opt.hypervolume_indicator import hypervolume
 from omffd.opt.infill_cycle import InfillCycle
 from omffd.opt.initial_samples import latin_hypercube
 from omffd.opt.optimizer_space import OptimizerSpace
 from omffd.opt.polish_phase import PolishPhase
 from omffd.opt.restart_pool import RestartPool
+from omffd.opt.sample_outcome import SampleOutcome
 from omffd.opt.result import SurrogateResult
 from omffd.opt.sample_set import SampleSet
 
@@ -38,7 +39,7 @@ __all__ = ["SurrogateOptimizer"]
 _logger = logging.getLogger(__name__)
 
 
-class SurrogateOptimizer:
+class SurrogateOptimizer(SampleOutcome):
     """Kriging + EI/EHVI optimizer of 1 to 3 objectives under constraints, by ask and tell.
 
     Parameters
@@ -115,7 +116,7 @@ class SurrogateOptimizer:
         self.front = self.surrogate = None
         self._pool = RestartPool(SampleSet(lower.size, n_con, n_obj))
         self._infill = InfillCycle(self.space, opts)
-        self.polish = PolishPhase(space, opts, label, self._log)
+        self.polish = PolishPhase(space, opts, label, self._log, self._infill.new_surrogate)
         self._queue, self._points = [], None  # the batch asked: RestartPool.queue's steps
         self._batch = None  # (t0, t1, timing, phase) of the cycle asked, for its history
 
@@ -242,8 +243,7 @@ class SurrogateOptimizer:
         """Add a sample of the batch asked; a polish point's goes to the polish too."""
         self.samples.add(x, f, c, ok, source, max(self.cycle, 0), df=df, dc=dc)
         if self._batch is not None and self._batch[3] == "polish":
-            s = self.samples
-            self.polish.answer(s.f[-1], s.c[-1], s.success[-1], s.df[-1], s.dc[-1])
+            self.polish.answer(self.samples)
 
     def _finish(self):
         self.polish.stop()
@@ -280,8 +280,7 @@ class SurrogateOptimizer:
             x = self.polish.next_point(s)
             if x is not None:
                 self.cycle += 1
-                self._batch = (t0, time.perf_counter(), {"fit_time": 0.0, "infill_time": 0.0},
-                               "polish")
+                self._batch = (t0, time.perf_counter(), self.polish.timing, "polish")
                 return x[None], True
         if self.converged:  # and the polish (if any) has ended
             return None, False
@@ -310,10 +309,9 @@ class SurrogateOptimizer:
         opts, lay = self.options, self.space
         if self._initial is not None:
             return self._initial.copy()
-        n = opts["n_initial"]
-        if n is None:
-            n = 0 if np.any(self.samples.source == "prior") else 10 * lay.n_var
-        return latin_hypercube(lay.lower, lay.upper, n, opts["doe_criterion"], self.seed)
+        return latin_hypercube(lay.lower, lay.upper, opts["n_initial"], opts["doe_criterion"],
+                               self.seed, n_default=0 if np.any(self.samples.source == "prior")
+                               else 10 * lay.n_var)
 
     def _close_batch(self):
         """History entry and convergence test of a completed infill batch."""
@@ -324,7 +322,8 @@ class SurrogateOptimizer:
         n, now = self.budget_used, time.perf_counter()
         max_ei = front.max_ei if phase == "infill" else np.nan
         entry = {"cycle": self.cycle, "phase": phase, "n_evaluations": n, "max_ei": max_ei,
-                 "time": now - t0, **timing, "evaluation_time": now - t1}
+                 "time": now - t0, "infill_time": 0.0, **timing,
+                 "evaluation_time": now - t1 - (timing["fit_time"] if phase == "polish" else 0)}
         if self.space.n_obj == 1:
             entry["best"] = self.best()
             what = f"best feasible {entry['best']:.10g}, " + (
@@ -346,43 +345,6 @@ class SurrogateOptimizer:
             self.converged = True  # the polish (gradient_polish) may still run
             if not self.polish.enabled:
                 self._finish()
-
-    # ------------------------------------------------------------------ outcome
-    def _feasible_args(self):
-        return self.space.con_lower, self.space.con_upper, self.options["feasibility_tol"]
-
-    def pareto(self):
-        """Return the feasible non-dominated samples.
-
-        Returns
-        -------
-        (p,) ndarray of int
-            Their indices, by first objective.
-        """
-        return self.samples.pareto(*self._feasible_args())
-
-    def incumbent(self):
-        """Return the best sample (the compromise for several objectives).
-
-        Returns
-        -------
-        int or None
-            Its index (see :meth:`SampleSet.incumbent`), None if every sample failed.
-        """
-        return self.samples.incumbent(*self._feasible_args())
-
-    def best(self):
-        """Return the best feasible objective (one objective) or hypervolume (several).
-
-        Returns
-        -------
-        float
-            ``inf`` without a feasible sample; 0 before the reference point is known.
-        """
-        s, front = self.samples, self.pareto()
-        if self.space.n_obj > 1:
-            return hypervolume(s.f[front], self.ref_point) if self.ref_point is not None else 0.0
-        return float(s.f[front[0], 0]) if front.size else np.inf
 
     def result(self, layout=None, note="", n_gradients=None):
         """Return the result of the run, with the Sobol analysis of the last objective model.

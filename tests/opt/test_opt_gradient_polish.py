@@ -151,11 +151,19 @@ def test_polish_without_a_gradient_ends_and_the_budget_is_spent():
     assert opt.polish.starts == []
 
 
-def test_gradient_polish_needs_the_gradients_and_one_objective():
-    with pytest.raises(ValueError, match="`gradient_polish` needs `gradients=True`"):
-        _optimizer(0, gradients=False)
+def test_gradient_polish_options_are_checked():
+    with pytest.raises(ValueError, match="`polish_derivatives='model'` needs `gradients=True`"):
+        _optimizer(0, gradients=False, polish_derivatives="model")
+    with pytest.raises(ValueError, match="Option `polish_derivatives` must be one of"):
+        _optimizer(0, polish_derivatives="exact")
     with pytest.raises(ValueError, match="Option `gradient_polish` must lie in"):
         _optimizer(0, polish=1.5)
+    with pytest.raises(ValueError, match="`gradient_polish` needs one objective, got 2"):
+        SurrogateOptimizer(LOWER, UPPER, 2, gradient_polish=0.3, seed=0)
+    # without the model's derivatives the polish takes the kriging's ("auto")
+    assert _optimizer(0, gradients=False).polish.kriging is not None
+    assert _optimizer(0).polish.kriging is None
+    assert _optimizer(0, polish_derivatives="kriging").polish.kriging is not None
 
 
 def test_slsqp_worker_reaches_the_kkt_point_and_asks_each_point_once():

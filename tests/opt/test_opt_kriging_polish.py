@@ -1,0 +1,122 @@
+"""The gradient polish without the model's derivatives: SLSQP with the kriging means'."""
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+from omffd.opt.kriging_gradients import KrigingGradients
+from omffd.opt.sample_set import SampleSet
+from omffd.opt.surrogate import KrigingSurrogate
+from omffd.opt.surrogate_optimizer import SurrogateOptimizer
+
+LOWER, UPPER = np.zeros(3), np.ones(3)
+C_MIN = 1.1
+
+
+def _model(x):
+    """Smooth 3-D objective; its optimum under ``x1 + x2 >= 1.1`` has x0 on its upper bound."""
+    x = np.atleast_2d(x)
+    f = ((x[:, 0] - 1.3) ** 2 + (x[:, 1] - 0.3) ** 2 + (x[:, 2] - 0.6) ** 2
+         + 0.5 * x[:, 0] * x[:, 1] + 0.1 * np.sin(3.0 * x[:, 2]))
+    return f, (x[:, 1] + x[:, 2])[:, None]
+
+
+def _reference():
+    r = minimize(lambda x: _model(x)[0][0], np.full(3, 0.5), method="SLSQP",
+                 bounds=list(zip(LOWER, UPPER)),
+                 constraints=[{"type": "ineq", "fun": lambda x: _model(x)[1][0] - C_MIN}],
+                 options={"ftol": 1e-15, "maxiter": 500})
+    assert r.success
+    return r.x, r.fun
+
+
+def _optimizer(seed, polish, **options):
+    return SurrogateOptimizer(LOWER, UPPER, 1, [C_MIN], [np.inf], n_initial=15,
+                              max_evaluations=40, batch_size=1, infill_pop_size=20,
+                              infill_generations=20, sobol_samples=0, feasibility_tol=1e-6,
+                              gradient_polish=polish, seed=seed, **options)
+
+
+def _run(opt):
+    while True:
+        X = opt.ask()
+        if X.shape[0] == 0:
+            return opt
+        opt.tell(X, *_model(X))
+
+
+def test_reference_optimum_is_on_the_bound_and_the_constraint():
+    x, _ = _reference()
+    assert x[0] == pytest.approx(1.0, abs=1e-12)
+    assert x[1] + x[2] == pytest.approx(C_MIN, abs=1e-10)
+    assert 0.05 < x[1] < 0.95 and 0.05 < x[2] < 0.95
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_kriging_polish_reaches_the_optimum_the_infill_alone_does_not(seed):
+    x_ref, f_ref = _reference()
+    gaps = {}
+    for polish in (0.0, 0.5):
+        res = _run(_optimizer(seed, polish)).result()
+        assert res.n_evaluations == 40 and res.n_gradients == 0
+        gaps[polish] = res.best_f - f_ref
+        if polish:
+            assert res.x[res.best_index][0] == 1.0  # on the bound exactly
+            np.testing.assert_allclose(res.x[res.best_index], x_ref, atol=1e-4)
+    # within 1e-7 of the optimum (below it by at most the feasibility tolerance's worth)
+    assert -1e-6 < gaps[0.5] < 1e-7, gaps
+    assert gaps[0.0] > 1e-6, gaps
+
+
+def test_kriging_polish_points_are_samples_and_a_resumed_run_replays_them():
+    full = _run(_optimizer(0, 0.5))
+    s = full.samples
+    polish = [h for h in full.history if h["phase"] == "polish"]
+    assert len(polish) >= 5 and all(np.sum(s.cycle == h["cycle"]) == 1 for h in polish)
+    assert not s.has_gradient.any() and full.polish.polish is None
+    k = 30
+    assert s.cycle[k] in {h["cycle"] for h in polish}  # sample k is a polish point
+    again = _optimizer(0, 0.5)
+    again.resume(s.x[:k], s.f[:k], s.c[:k], s.success[:k])
+    _run(again)
+    np.testing.assert_array_equal(again.samples.x, s.x)
+    assert again.samples.source.tolist() == ["restart"] * k + ["evaluated"] * (40 - k)
+    assert again.polish.starts == full.polish.starts
+
+
+class _ThroughSMT:
+    """A fitted KrigingSurrogate seen as one without NumPy derivatives (as KPLS is)."""
+
+    has_derivatives = False
+
+    def __init__(self, sur):
+        self._sur, self.lower, self.upper = sur, sur.lower, sur.upper
+
+    def predict(self, x):
+        return self._sur.predict(x)
+
+
+def test_differences_of_the_mean_match_the_exact_kriging_derivatives():
+    rng = np.random.default_rng(0)
+    x = rng.random((20, 3))
+    y = np.c_[_model(x)[0], np.sin(4.0 * x[:, 1]) * x[:, 2]]
+    sur = KrigingSurrogate(LOWER, UPPER, seed=0).fit(x, y)
+    for p in (np.array([0.3, 0.6, 0.2]), np.array([1.0, 0.4, 0.0])):  # inside; on bounds
+        exact = sur.predict_derivatives(p[None])[2][0]
+        diff = KrigingGradients._gradient(_ThroughSMT(sur), p)
+        np.testing.assert_allclose(diff, exact, rtol=1e-6, atol=1e-6 * np.abs(exact).max())
+
+
+def test_kriging_gradients_keep_the_hyperparameters_until_the_samples_grow():
+    s = SampleSet(3, 1)
+    grads = KrigingGradients(lambda: KrigingSurrogate(LOWER, UPPER, seed=0), 0.5)
+    for x in np.random.default_rng(1).random((10, 3)):
+        f, c = _model(x)
+        s.add(x, f[0], c[0], True, "evaluated", 0)
+    grads.at(s, 0)
+    assert grads.n_optimized == 10
+    for x in np.random.default_rng(2).random((6, 3)):
+        f, c = _model(x)
+        s.add(x, f[0], c[0], True, "evaluated", 0)
+        grads.at(s, -1)
+    assert grads.n_optimized == 15  # kept through 14 samples (< 1.5 x 10), optimized at 15
