@@ -219,6 +219,14 @@ def declare_driver_options(opt):
                      "the objective and constraints refitted after every polish sample (no "
                      "derivative of the model: omffd.opt.kriging_gradients), 'auto' the "
                      "model's with gradients, the kriging's without.")
+    opt.declare("polish_method", default="slsqp", values=("slsqp", "trust_region"),
+                desc="The gradient polish: 'slsqp' SLSQP on the model's values (derivatives "
+                     "as polish_derivatives says), 'trust_region' steps that minimize the "
+                     "kriging means within a box around the best sample that widens on "
+                     "success and narrows on failure (no derivative of the model; see "
+                     "omffd.opt.kriging_trust_polish.KrigingTrustPolish).")
+    opt.declare("polish_delta", default=0.1, types=float, lower=1e-6, upper=1.0,
+                desc="polish_method='trust_region': first half-width of the box (unit cube).")
     opt.declare("polish_stall", default=None, types=int, allow_none=True, lower=1,
                 desc="With gradient_polish: also start the polish as soon as the best "
                      "feasible value has not improved over this many consecutive infill "

@@ -7,15 +7,16 @@ gradients. :class:`KrigingGradients` fits those models to every successful sampl
 just evaluated included -- and returns the mean's derivatives at a sample: exact for SMT's
 ``KRG`` (:meth:`~omffd.opt.surrogate.KrigingSurrogate.predict_derivatives`), second-order
 differences of the mean (step ``1e-4`` of each variable's range, central inside the bounds,
-one-sided next to one) for a model predicted by SMT (``KPLS``). The hyperparameters are optimized at the first fit and again
-once the successful samples have grown by the fraction ``theta_growth``; in between each fit
-keeps them (one factorization per response), as the infill cycle's fits do. Everything is
-decided by the samples, so a run that replays its samples replays the derivatives.
+one-sided next to one) for a model predicted by SMT (``KPLS``). The hyperparameters are
+optimized at the first fit and again once the successful samples have grown by the fraction
+``theta_growth``; in between each fit keeps them (one factorization per response), as the
+infill cycle's fits do. Everything is decided by the samples, so a run that replays its
+samples replays the derivatives.
 
 Near the optimum of a smooth model, with a hundred or more samples around it, the kriging
-mean's gradient is close to the model's; it is still an estimate, so SLSQP may end on a line
-search it cannot continue, after which the driver goes on with its infill search and a later
-polish starts from the new best sample.
+mean's gradient is close to the model's; it is still an estimate, so SLSQP may end early (a
+line search it cannot continue, or a step below the polish's ``step_tol``), after which a new
+polish starts from the best sample (see :class:`~omffd.opt.polish_phase.PolishPhase`).
 """
 
 import numpy as np
@@ -78,17 +79,34 @@ class KrigingGradients:
         dc : (n_con, n_var) ndarray
             Those of each constraint's.
         """
+        x = samples.x[i]
+        sur, sur_c = self.models(samples)
+        df = self.gradient(sur, x)[0]
+        dc = self.gradient(sur_c, x) if sur_c is not None else np.zeros((0, x.size))
+        return df, dc
+
+    def models(self, samples):
+        """Fit the kriging of the objective and of the constraints to the successful samples.
+
+        Parameters
+        ----------
+        samples : SampleSet
+            The run's samples (one objective).
+
+        Returns
+        -------
+        sur, sur_c : KrigingSurrogate
+            The objective's model and the constraints' (None without constraints).
+        """
         s = samples
         ok = s.success
         n = int(ok.sum())
         keep = self.n_optimized is not None and n < (1.0 + self.theta_growth) * self.n_optimized
-        x = s.x[i]
-        df = self._gradient(self._fit("f", s.x[ok], s.f[ok, :1], keep), x)[0]
-        dc = (self._gradient(self._fit("c", s.x[ok], s.c[ok], keep), x) if s.n_con
-              else np.zeros((0, x.size)))
+        sur = self._fit("f", s.x[ok], s.f[ok, :1], keep)
+        sur_c = self._fit("c", s.x[ok], s.c[ok], keep) if s.n_con else None
         if not keep:
             self.n_optimized = n
-        return df, dc
+        return sur, sur_c
 
     def _fit(self, key, x, y, keep):
         sur = self._new()
@@ -98,8 +116,20 @@ class KrigingGradients:
         return sur
 
     @staticmethod
-    def _gradient(sur, x):
-        """Derivatives (n_resp, n_var) of the fitted means of `sur` at the point `x`."""
+    def gradient(sur, x):
+        """Return the derivatives of the fitted means of `sur` at one point.
+
+        Parameters
+        ----------
+        sur : KrigingSurrogate
+            A fitted model (exact derivatives where it has them, else differences).
+        x : (n_var,) ndarray
+            The point, inside the bounds of `sur`.
+
+        Returns
+        -------
+        (n_resp, n_var) ndarray
+        """
         if sur.has_derivatives:
             return sur.predict_derivatives(x[None, :])[2][0]
         n, h = x.size, FD_STEP * (sur.upper - sur.lower)

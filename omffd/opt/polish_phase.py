@@ -31,13 +31,13 @@ replays its samples replays it):
 """
 
 import logging
-
 import time
 
 import numpy as np
 
 from omffd.opt.gradient_polish import GradientPolish
 from omffd.opt.kriging_gradients import KrigingGradients
+from omffd.opt.kriging_trust_polish import KrigingTrustPolish
 
 __all__ = ["PolishPhase"]
 
@@ -110,8 +110,9 @@ class PolishPhase:
         self.space, self.options, self.label = space, options, label
         self._log = logger or _logger
         self.starts, self.polish, self.timing = [], None, {"fit_time": 0.0}
-        self.kriging = None
-        if derivatives == "kriging" or (derivatives == "auto" and not options.get("gradients")):
+        self.kriging, self.method = None, options.get("polish_method", "slsqp")
+        if self.method == "trust_region" or derivatives == "kriging" or (
+                derivatives == "auto" and not options.get("gradients")):
             if new_surrogate is None:
                 raise ValueError("`new_surrogate` is needed for the kriging derivatives.")
             self.kriging = KrigingGradients(new_surrogate, options.get("theta_growth", 0.1))
@@ -191,6 +192,8 @@ class PolishPhase:
             i = self._start_index(s)
             f = s.f[s.success, 0]
             scale = float(np.ptp(f)) if f.size > 1 and np.ptp(f) > 0 else 1.0
+            if self.method == "trust_region":
+                return self._start_trust_region(s, i, scale)
             self.polish = GradientPolish(s.x[i], (s.f[i, 0], s.c[i], *self._derivatives(s, i)),
                                          lay.lower, lay.upper, lay.con_lower, lay.con_upper,
                                          f_scale=scale,
@@ -207,6 +210,29 @@ class PolishPhase:
             self._end()
         return x
 
+    def _start_trust_region(self, s, i, scale):
+        lay = self.space
+        self.polish = KrigingTrustPolish(
+            s.x[i], s.f[i, 0], s.c[i], lambda: self._timed(self.kriging.models, s), lay.lower,
+            lay.upper, lay.con_lower, lay.con_upper, f_scale=scale,
+            delta0=self.options.get("polish_delta", 0.1),
+            feasibility_tol=self.options["feasibility_tol"])
+        self.starts.append(i)
+        self._log.info("%s: trust-region polish (kriging means) from sample %d, f = %.8g",
+                       self.label, i, s.f[i, 0])
+        self.timing = {"fit_time": 0.0}
+        x = self.polish.request()
+        if x is None:
+            self._end()
+        return x
+
+    def _timed(self, fn, *args):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            self.timing["fit_time"] += time.perf_counter() - t0
+
     def answer(self, samples):
         """Hand the last sample (the evaluation of the last point) to the polish.
 
@@ -217,11 +243,14 @@ class PolishPhase:
             the kriging refitted with it: see ``polish_derivatives``).
         """
         s, ok = samples, bool(samples.success[-1])
+        if self.method == "trust_region":
+            self.polish.answer(s.f[-1, 0], s.c[-1], ok)
+            return
         df, dc = self._derivatives(s, len(s) - 1) if ok else (s.df[-1, 0], s.dc[-1])
         self.polish.answer(s.f[-1, 0], s.c[-1], df, dc, ok)
 
     def _derivatives(self, s, i):
-        """The derivatives of sample `i` the polish uses: ``(df (n_var,), dc (n_con, n_var))``."""
+        """Return the derivatives of sample `i` for the polish: df (n_var,), dc (n_con, n_var)."""
         if self.kriging is None:
             return s.df[i, 0], s.dc[i]
         t0 = time.perf_counter()

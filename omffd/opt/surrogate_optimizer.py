@@ -30,8 +30,8 @@ from omffd.opt.initial_samples import latin_hypercube
 from omffd.opt.optimizer_space import OptimizerSpace
 from omffd.opt.polish_phase import PolishPhase
 from omffd.opt.restart_pool import RestartPool
-from omffd.opt.sample_outcome import SampleOutcome
 from omffd.opt.result import SurrogateResult
+from omffd.opt.sample_outcome import SampleOutcome
 from omffd.opt.sample_set import SampleSet
 
 __all__ = ["SurrogateOptimizer"]

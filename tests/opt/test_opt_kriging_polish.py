@@ -103,7 +103,7 @@ def test_differences_of_the_mean_match_the_exact_kriging_derivatives():
     sur = KrigingSurrogate(LOWER, UPPER, seed=0).fit(x, y)
     for p in (np.array([0.3, 0.6, 0.2]), np.array([1.0, 0.4, 0.0])):  # inside; on bounds
         exact = sur.predict_derivatives(p[None])[2][0]
-        diff = KrigingGradients._gradient(_ThroughSMT(sur), p)
+        diff = KrigingGradients.gradient(_ThroughSMT(sur), p)
         np.testing.assert_allclose(diff, exact, rtol=1e-6, atol=1e-6 * np.abs(exact).max())
 
 
