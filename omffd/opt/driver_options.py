@@ -227,6 +227,12 @@ def declare_driver_options(opt):
                      "omffd.opt.kriging_trust_polish.KrigingTrustPolish).")
     opt.declare("polish_delta", default=0.1, types=float, lower=1e-6, upper=1.0,
                 desc="polish_method='trust_region': first half-width of the box (unit cube).")
+    opt.declare("polish_neighbours", default=None, types=int, allow_none=True, lower=2,
+                desc="Gradient polish on the kriging (polish_method='trust_region', or "
+                     "polish_derivatives='kriging'): fit its models to this many samples "
+                     "nearest the point (a local kriging, hyperparameters optimized at every "
+                     "fit); None: to every sample, with the hyperparameters kept as "
+                     "theta_growth says.")
     opt.declare("polish_stall", default=None, types=int, allow_none=True, lower=1,
                 desc="With gradient_polish: also start the polish as soon as the best "
                      "feasible value has not improved over this many consecutive infill "

@@ -37,6 +37,10 @@ class KrigingGradients:
     theta_growth : float
         Keep the hyperparameters until the successful samples have grown by this fraction
         (0: optimize them at every fit).
+    neighbours : int, optional
+        Fit only this many successful samples, those nearest the point of interest (unit
+        cube), with the hyperparameters optimized at every fit (warm-started from the last):
+        a local model. None: every successful sample.
 
     Attributes
     ----------
@@ -56,9 +60,9 @@ class KrigingGradients:
     (True, True)
     """
 
-    def __init__(self, new_surrogate, theta_growth):
+    def __init__(self, new_surrogate, theta_growth, neighbours=None):
         self._new = new_surrogate
-        self.theta_growth = float(theta_growth)
+        self.theta_growth, self.neighbours = float(theta_growth), neighbours
         self._thetas = {}
         self.n_optimized = None
 
@@ -80,18 +84,20 @@ class KrigingGradients:
             Those of each constraint's.
         """
         x = samples.x[i]
-        sur, sur_c = self.models(samples)
+        sur, sur_c = self.models(samples, x)
         df = self.gradient(sur, x)[0]
         dc = self.gradient(sur_c, x) if sur_c is not None else np.zeros((0, x.size))
         return df, dc
 
-    def models(self, samples):
+    def models(self, samples, centre=None):
         """Fit the kriging of the objective and of the constraints to the successful samples.
 
         Parameters
         ----------
         samples : SampleSet
             The run's samples (one objective).
+        centre : (n_var,) array_like, optional
+            The point of interest (needed with ``neighbours``).
 
         Returns
         -------
@@ -102,11 +108,23 @@ class KrigingGradients:
         ok = s.success
         n = int(ok.sum())
         keep = self.n_optimized is not None and n < (1.0 + self.theta_growth) * self.n_optimized
+        if self.neighbours is not None and n > self.neighbours:
+            ok = self._nearest(s, ok, np.asarray(centre, dtype=float))
+            keep = False
         sur = self._fit("f", s.x[ok], s.f[ok, :1], keep)
         sur_c = self._fit("c", s.x[ok], s.c[ok], keep) if s.n_con else None
         if not keep:
             self.n_optimized = n
         return sur, sur_c
+
+    def _nearest(self, s, ok, centre):
+        """Return the mask of the `neighbours` successful samples nearest `centre` (unit cube)."""
+        sur = self._new()
+        u = sur.to_unit(s.x) - sur.to_unit(centre[None])
+        dist = np.where(ok, np.linalg.norm(u, axis=1), np.inf)
+        near = np.zeros(ok.size, dtype=bool)
+        near[np.argsort(dist, kind="stable")[: self.neighbours]] = True
+        return near & ok
 
     def _fit(self, key, x, y, keep):
         sur = self._new()

@@ -165,7 +165,7 @@ class KrigingTrustPolish:
 
     def _to_design(self, u):
         x = self.lower + u * self._span
-        return np.where(u <= 0.0, self.lower, np.where(u >= 1.0, self.upper, x))
+        return np.where(u <= 1e-12, self.lower, np.where(u >= 1.0 - 1e-12, self.upper, x))
 
     def _step(self, sur, sur_c):
         """Minimize the models in the box; return ``(u, decrease, on edge)``, or None."""

@@ -81,7 +81,9 @@ class PolishPhase:
     kriging : KrigingGradients or None
         Where the derivatives come from when they are the kriging's (None: the model's).
     timing : dict
-        ``fit_time``: seconds the last polish point spent fitting the kriging derivatives.
+        ``fit_time``: seconds the last polish point spent fitting the kriging models.
+    answer_fit_time : float
+        The part of it spent in the last :meth:`answer` (after the evaluation).
 
     Examples
     --------
@@ -110,12 +112,14 @@ class PolishPhase:
         self.space, self.options, self.label = space, options, label
         self._log = logger or _logger
         self.starts, self.polish, self.timing = [], None, {"fit_time": 0.0}
+        self.answer_fit_time = 0.0
         self.kriging, self.method = None, options.get("polish_method", "slsqp")
         if self.method == "trust_region" or derivatives == "kriging" or (
                 derivatives == "auto" and not options.get("gradients")):
             if new_surrogate is None:
                 raise ValueError("`new_surrogate` is needed for the kriging derivatives.")
-            self.kriging = KrigingGradients(new_surrogate, options.get("theta_growth", 0.1))
+            self.kriging = KrigingGradients(new_surrogate, options.get("theta_growth", 0.1),
+                                            options.get("polish_neighbours"))
         self._wait = False  # a polish has ended: an infill cycle first
 
     @property
@@ -212,10 +216,13 @@ class PolishPhase:
 
     def _start_trust_region(self, s, i, scale):
         lay = self.space
+
+        def fit():  # the models at the current centre
+            return self._timed(self.kriging.models, s, self.polish.best_x)
+
         self.polish = KrigingTrustPolish(
-            s.x[i], s.f[i, 0], s.c[i], lambda: self._timed(self.kriging.models, s), lay.lower,
-            lay.upper, lay.con_lower, lay.con_upper, f_scale=scale,
-            delta0=self.options.get("polish_delta", 0.1),
+            s.x[i], s.f[i, 0], s.c[i], fit, lay.lower, lay.upper, lay.con_lower, lay.con_upper,
+            f_scale=scale, delta0=self.options.get("polish_delta", 0.1),
             feasibility_tol=self.options["feasibility_tol"])
         self.starts.append(i)
         self._log.info("%s: trust-region polish (kriging means) from sample %d, f = %.8g",
@@ -243,10 +250,13 @@ class PolishPhase:
             the kriging refitted with it: see ``polish_derivatives``).
         """
         s, ok = samples, bool(samples.success[-1])
+        self.answer_fit_time = 0.0
         if self.method == "trust_region":
             self.polish.answer(s.f[-1, 0], s.c[-1], ok)
             return
+        t0 = time.perf_counter()
         df, dc = self._derivatives(s, len(s) - 1) if ok else (s.df[-1, 0], s.dc[-1])
+        self.answer_fit_time = time.perf_counter() - t0 if self.kriging is not None else 0.0
         self.polish.answer(s.f[-1, 0], s.c[-1], df, dc, ok)
 
     def _derivatives(self, s, i):

@@ -323,7 +323,8 @@ class SurrogateOptimizer(SampleOutcome):
         max_ei = front.max_ei if phase == "infill" else np.nan
         entry = {"cycle": self.cycle, "phase": phase, "n_evaluations": n, "max_ei": max_ei,
                  "time": now - t0, "infill_time": 0.0, **timing,
-                 "evaluation_time": now - t1 - (timing["fit_time"] if phase == "polish" else 0)}
+                 "evaluation_time": now - t1 - (self.polish.answer_fit_time
+                                                if phase == "polish" else 0.0)}
         if self.space.n_obj == 1:
             entry["best"] = self.best()
             what = f"best feasible {entry['best']:.10g}, " + (

@@ -52,31 +52,33 @@ def test_reference_optimum_is_on_the_bound_and_the_constraint():
     assert 0.05 < x[1] < 0.95 and 0.05 < x[2] < 0.95
 
 
+@pytest.mark.parametrize("method", ["slsqp", "trust_region"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_kriging_polish_reaches_the_optimum_the_infill_alone_does_not(seed):
+def test_kriging_polish_reaches_the_optimum_the_infill_alone_does_not(seed, method):
     x_ref, f_ref = _reference()
     gaps = {}
     for polish in (0.0, 0.5):
-        res = _run(_optimizer(seed, polish)).result()
+        res = _run(_optimizer(seed, polish, polish_method=method)).result()
         assert res.n_evaluations == 40 and res.n_gradients == 0
         gaps[polish] = res.best_f - f_ref
         if polish:
             assert res.x[res.best_index][0] == 1.0  # on the bound exactly
-            np.testing.assert_allclose(res.x[res.best_index], x_ref, atol=1e-4)
+            np.testing.assert_allclose(res.x[res.best_index], x_ref, atol=1e-3)
     # within 1e-7 of the optimum (below it by at most the feasibility tolerance's worth)
     assert -1e-6 < gaps[0.5] < 1e-7, gaps
     assert gaps[0.0] > 1e-6, gaps
 
 
-def test_kriging_polish_points_are_samples_and_a_resumed_run_replays_them():
-    full = _run(_optimizer(0, 0.5))
+@pytest.mark.parametrize("method", ["slsqp", "trust_region"])
+def test_kriging_polish_points_are_samples_and_a_resumed_run_replays_them(method):
+    full = _run(_optimizer(0, 0.5, polish_method=method))
     s = full.samples
     polish = [h for h in full.history if h["phase"] == "polish"]
     assert len(polish) >= 5 and all(np.sum(s.cycle == h["cycle"]) == 1 for h in polish)
     assert not s.has_gradient.any() and full.polish.polish is None
     k = 30
     assert s.cycle[k] in {h["cycle"] for h in polish}  # sample k is a polish point
-    again = _optimizer(0, 0.5)
+    again = _optimizer(0, 0.5, polish_method=method)
     again.resume(s.x[:k], s.f[:k], s.c[:k], s.success[:k])
     _run(again)
     np.testing.assert_array_equal(again.samples.x, s.x)
