@@ -23,8 +23,9 @@ per cost in function + gradient evaluations (after a cost of 241, and at the end
 The rows give the best feasible CD per function evaluation and, where the driver computes
 gradients, per function + gradient cost; ``--options`` (a JSON dict of driver options, e.g.
 ``'{"gradients": true, "gek_max_gradients": 40, "gradient_polish": 0.25}'``) sets the
-driver of the ``omffd`` rows, and with ``--hierarchical`` both levels of the gradient rows
-(``--fine-options`` the fine level's on top); ``--label`` names those rows.
+driver of the ``omffd`` rows, and with ``--hierarchical`` both levels of the ``omffd`` and
+``omffd-gradients`` rows (``--fine-options`` the fine level's on top); ``--label`` names
+those rows.
 
 Usage: ``python benchmarks/bench_wing_peers.py [--seeds 0 1 2] [--budget 161] [--options
 JSON] [--label TEXT] [--hierarchical [--methods ...] [--gek-max-gradients 40]
@@ -181,17 +182,15 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
                      fine_options=None):
     """The coarse and the fine level (81 + 80, then 80), with or without gradients.
 
-    `options` are further driver options of both levels (e.g. ``gradient_polish``) with
-    gradients, `fine_options` those of the fine level on top of them.
+    `options` are further driver options of both levels (e.g. ``gradient_polish``),
+    `fine_options` those of the fine level on top of them.
     """
     fine0, fine_map = coarse.refine(FINE_STATIONS)
     mapping = _memoized(fine_map)
     common = {**_driver_options(seed), "gradients": gradients,
               "gek_max_gradients": gek_max_gradients}
-    fine_common = dict(common)
-    if gradients:
-        common.update(options or {})
-        fine_common.update({**(options or {}), **(fine_options or {})})
+    fine_common = {**common, **(options or {}), **(fine_options or {})}
+    common.update(options or {})
     fine_surrogate = WingBudget.named("default").fine_surrogate
 
     def build_coarse():
@@ -263,7 +262,8 @@ def main():
                         choices=["omffd", "omffd-ga", "egobox", "slsqp"])
     parser.add_argument("--options", default="{}",
                         help="JSON dict of SurrogateDriver options for the 'omffd' rows (and, "
-                             "with --hierarchical, of both levels' drivers)")
+                             "with --hierarchical, of both levels' drivers of the 'omffd' and "
+                             "'omffd-gradients' rows)")
     parser.add_argument("--fine-options", default="{}",
                         help="with --hierarchical: JSON dict of the fine level's driver options "
                              "on top of --options")
@@ -381,7 +381,7 @@ def main_hierarchical(par, args):
                                        gek_max_gradients=args.gek_max_gradients,
                                        options=json.loads(args.options),
                                        fine_options=json.loads(args.fine_options))
-            if args.label and name == "omffd-gradients":
+            if args.label and name in ("omffd", "omffd-gradients"):
                 name = args.label
             run.update(method=name, seed=seed)
             out["runs"].append(run)
