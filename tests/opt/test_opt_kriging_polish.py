@@ -5,6 +5,7 @@ import pytest
 from scipy.optimize import minimize
 
 from omffd.opt.kriging_gradients import KrigingGradients
+from omffd.opt.kriging_trust_polish import KrigingTrustPolish
 from omffd.opt.sample_set import SampleSet
 from omffd.opt.surrogate import KrigingSurrogate
 from omffd.opt.surrogate_optimizer import SurrogateOptimizer
@@ -52,13 +53,17 @@ def test_reference_optimum_is_on_the_bound_and_the_constraint():
     assert 0.05 < x[1] < 0.95 and 0.05 < x[2] < 0.95
 
 
-@pytest.mark.parametrize("method", ["slsqp", "trust_region"])
+METHODS = [{"polish_method": "slsqp"}, {"polish_method": "trust_region"},
+           {"polish_method": "trust_region", "polish_neighbours": 20}]
+
+
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_kriging_polish_reaches_the_optimum_the_infill_alone_does_not(seed, method):
     x_ref, f_ref = _reference()
     gaps = {}
     for polish in (0.0, 0.5):
-        res = _run(_optimizer(seed, polish, polish_method=method)).result()
+        res = _run(_optimizer(seed, polish, **method)).result()
         assert res.n_evaluations == 40 and res.n_gradients == 0
         gaps[polish] = res.best_f - f_ref
         if polish:
@@ -69,16 +74,16 @@ def test_kriging_polish_reaches_the_optimum_the_infill_alone_does_not(seed, meth
     assert gaps[0.0] > 1e-6, gaps
 
 
-@pytest.mark.parametrize("method", ["slsqp", "trust_region"])
+@pytest.mark.parametrize("method", METHODS)
 def test_kriging_polish_points_are_samples_and_a_resumed_run_replays_them(method):
-    full = _run(_optimizer(0, 0.5, polish_method=method))
+    full = _run(_optimizer(0, 0.5, **method))
     s = full.samples
     polish = [h for h in full.history if h["phase"] == "polish"]
     assert len(polish) >= 5 and all(np.sum(s.cycle == h["cycle"]) == 1 for h in polish)
     assert not s.has_gradient.any() and full.polish.polish is None
     k = 30
     assert s.cycle[k] in {h["cycle"] for h in polish}  # sample k is a polish point
-    again = _optimizer(0, 0.5, polish_method=method)
+    again = _optimizer(0, 0.5, **method)
     again.resume(s.x[:k], s.f[:k], s.c[:k], s.success[:k])
     _run(again)
     np.testing.assert_array_equal(again.samples.x, s.x)
@@ -122,3 +127,45 @@ def test_kriging_gradients_keep_the_hyperparameters_until_the_samples_grow():
         s.add(x, f[0], c[0], True, "evaluated", 0)
         grads.at(s, -1)
     assert grads.n_optimized == 15  # kept through 14 samples (< 1.5 x 10), optimized at 15
+
+
+def test_kriging_gradients_of_the_nearest_samples_fit_those_only():
+    s = SampleSet(3, 1)
+    for x in np.random.default_rng(3).random((30, 3)):
+        f, c = _model(x)
+        s.add(x, f[0], c[0], True, "evaluated", 0)
+    grads = KrigingGradients(lambda: KrigingSurrogate(LOWER, UPPER, seed=0), 0.1, neighbours=12)
+    sur, sur_c = grads.models(s, s.x[5])
+    near = np.argsort(np.linalg.norm(s.x - s.x[5], axis=1))[:12]
+    np.testing.assert_allclose(sur.predict(s.x[near])[0][:, 0], s.f[near, 0], atol=1e-6)
+    far = np.setdiff1d(np.arange(30), near)
+    assert np.abs(sur.predict(s.x[far])[0][:, 0] - s.f[far, 0]).max() > 1e-3  # not fitted
+
+
+def test_options_of_the_trust_region_polish_are_checked():
+    with pytest.raises(ValueError, match="Option `polish_method` must be one of"):
+        _optimizer(0, 0.5, polish_method="cobyla")
+    with pytest.raises(ValueError, match=r"Option `polish_neighbours` must lie in \[2"):
+        _optimizer(0, 0.5, polish_neighbours=1)
+    with pytest.raises(ValueError, match=r"Option `polish_delta` must lie in"):
+        _optimizer(0, 0.5, polish_method="trust_region", polish_delta=2.0)
+
+
+def test_trust_region_steps_ask_and_answer_in_turn():
+    def fit():
+        return KrigingSurrogate(LOWER, UPPER, seed=0).fit(x, _model(x)[0]), None
+
+    x = np.random.default_rng(0).random((12, 3))
+    with pytest.raises(ValueError, match="`delta_min` must lie in"):
+        KrigingTrustPolish(x[0], 1.0, [], fit, LOWER, UPPER, delta0=0.1, delta_min=0.2)
+    polish = KrigingTrustPolish(x[0], float(_model(x[0])[0][0]), [], fit, LOWER, UPPER)
+    with pytest.raises(RuntimeError, match="`answer` without a pending `request`"):
+        polish.answer(1.0)
+    p = polish.request()
+    assert p is not None and np.all(np.abs(p - x[0]) <= 0.1 + 1e-12)  # inside the box
+    with pytest.raises(RuntimeError, match="`request` before the `answer`"):
+        polish.request()
+    polish.answer(np.inf)  # not usable: the box halves, the centre stays
+    assert polish.delta == 0.05 and np.array_equal(polish.best_x, x[0])
+    polish.stop()
+    assert polish.request() is None and polish.message == "stopped"
