@@ -11,7 +11,8 @@ derivatives where they have them; bounds reached exactly), and asks for that one
 true value decides the step, as in any trust region (Conn, Gould and Toint, *Trust-Region
 Methods*, 2000, Ch. 6): the ratio ``rho`` of the actual to the predicted decrease; a feasible
 point with ``rho >= 0.25`` becomes the centre, ``rho >= 0.75`` on the box's edge doubles
-``delta``; an infeasible point or ``rho < 0.25`` halves it. The models are refitted to every
+``delta``; an infeasible point or ``rho < 0.25`` sets it to half the step taken (in the
+largest coordinate; at most half of ``delta``). The models are refitted to every
 sample before each step (the caller's ``fit``), so a rejected point corrects them where the
 next step is sought. The polish ends when ``delta`` falls below ``delta_min``, when the models
 predict no decrease (relative ``1e-12`` of the objective scale) from the centre, or when the
@@ -141,7 +142,7 @@ class KrigingTrustPolish:
         c : (n_con,) array_like
             Its constraints.
         ok : bool
-            Whether the evaluation succeeded (a failure halves the box).
+            Whether the evaluation succeeded (a failure shrinks the box).
         """
         if self._pending is None:
             raise RuntimeError("`answer` without a pending `request`.")
@@ -155,8 +156,9 @@ class KrigingTrustPolish:
             self.best_x, self.best_f, self.best_c = self._to_design(u), float(f), c
         if rho >= 0.75 and edge:
             self.delta *= 2.0
-        elif rho < 0.25:
-            self.delta *= 0.5
+        elif rho < 0.25:  # half the step taken (or of the box, the smaller)
+            step = np.abs(u - (self.best_x - self.lower) / self._span).max()
+            self.delta = 0.5 * min(self.delta, max(step, self.delta_min))
 
     def stop(self):
         """End the polish now (a pending request is dropped)."""

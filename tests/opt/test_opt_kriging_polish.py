@@ -165,7 +165,8 @@ def test_trust_region_steps_ask_and_answer_in_turn():
     assert p is not None and np.all(np.abs(p - x[0]) <= 0.1 + 1e-12)  # inside the box
     with pytest.raises(RuntimeError, match="`request` before the `answer`"):
         polish.request()
-    polish.answer(np.inf)  # not usable: the box halves, the centre stays
-    assert polish.delta == 0.05 and np.array_equal(polish.best_x, x[0])
+    polish.answer(np.inf)  # not usable: the box shrinks to half the step, the centre stays
+    assert polish.delta == pytest.approx(0.5 * np.abs(p - x[0]).max(), rel=1e-12)
+    assert 0 < polish.delta <= 0.05 and np.array_equal(polish.best_x, x[0])
     polish.stop()
     assert polish.request() is None and polish.message == "stopped"
