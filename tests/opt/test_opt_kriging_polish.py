@@ -170,3 +170,41 @@ def test_trust_region_steps_ask_and_answer_in_turn():
     assert 0 < polish.delta <= 0.05 and np.array_equal(polish.best_x, x[0])
     polish.stop()
     assert polish.request() is None and polish.message == "stopped"
+
+
+def _driver_problem(path, **options):
+    import openmdao.api as om
+
+    from omffd.opt.surrogate_driver import SurrogateDriver
+
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("m", om.ExecComp(
+        ["f = (x[0] - 1.3)**2 + (x[1] - 0.3)**2 + (x[2] - 0.6)**2 + 0.5 * x[0] * x[1]"
+         " + 0.1 * sin(3 * x[2])", "g = x[1] + x[2]"], x=np.zeros(3)), promotes=["*"])
+    prob.model.add_design_var("x", lower=0.0, upper=1.0)
+    prob.model.add_objective("f")
+    prob.model.add_constraint("g", lower=C_MIN)
+    prob.driver = SurrogateDriver(n_initial=15, max_evaluations=40, batch_size=1,
+                                  infill_pop_size=20, infill_generations=20, sobol_samples=0,
+                                  feasibility_tol=1e-6, gradient_polish=0.5, seed=1, ei_tol=0.0,
+                                  polish_method="trust_region", polish_neighbours=20,
+                                  progress=False, **options)
+    prob.driver.add_recorder(om.SqliteRecorder(str(path)))
+    prob.setup()
+    return prob
+
+
+def test_driver_kriging_polish_reaches_the_optimum_and_a_restart_replays_it(tmp_path):
+    _, f_ref = _reference()
+    prob = _driver_problem(tmp_path / "a.sql")
+    prob.run_driver()
+    prob.cleanup()
+    res = prob.driver.optimization_result
+    assert res.n_evaluations == 40 and res.n_gradients == 0
+    assert any(h["phase"] == "polish" for h in res.history)
+    assert -1e-6 < res.best_f - f_ref < 1e-7
+    again = _driver_problem(tmp_path / "b.sql", restart_from=str(tmp_path / "a.sql"))
+    again.run_driver()
+    res2 = again.driver.optimization_result
+    assert res2.n_evaluations == 0 and res2.source.tolist() == ["restart"] * 40
+    np.testing.assert_allclose(res2.x, res.x, rtol=0, atol=1e-12)
