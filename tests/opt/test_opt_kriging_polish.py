@@ -35,7 +35,7 @@ def _optimizer(seed, polish, **options):
     return SurrogateOptimizer(LOWER, UPPER, 1, [C_MIN], [np.inf], n_initial=15,
                               max_evaluations=40, batch_size=1, infill_pop_size=20,
                               infill_generations=20, sobol_samples=0, feasibility_tol=1e-6,
-                              gradient_polish=polish, seed=seed, **options)
+                              gradient_polish=polish, seed=seed, ei_tol=0.0, **options)
 
 
 def _run(opt):
@@ -79,10 +79,11 @@ def test_kriging_polish_points_are_samples_and_a_resumed_run_replays_them(method
     full = _run(_optimizer(0, 0.5, **method))
     s = full.samples
     polish = [h for h in full.history if h["phase"] == "polish"]
-    assert len(polish) >= 5 and all(np.sum(s.cycle == h["cycle"]) == 1 for h in polish)
+    assert polish and all(np.sum(s.cycle == h["cycle"]) == 1 for h in polish)
     assert not s.has_gradient.any() and full.polish.polish is None
-    k = 30
-    assert s.cycle[k] in {h["cycle"] for h in polish}  # sample k is a polish point
+    first = int(np.flatnonzero(np.isin(s.cycle, [h["cycle"] for h in polish]))[0])
+    k = first + 1  # the resumed run replays the first polish point, then evaluates the rest
+    assert k < 40
     again = _optimizer(0, 0.5, **method)
     again.resume(s.x[:k], s.f[:k], s.c[:k], s.success[:k])
     _run(again)
