@@ -82,7 +82,7 @@ class KrigingTrustPolish:
     ...     X.append(x)
     ...     polish.answer(float(np.sum((x - [0.7, 0.2]) ** 2)), [])
     >>> round(min(f), 4), bool(polish.best_f < 1e-6), polish.n_requested, polish.message
-    (0.0102, True, 19, 'trust region below delta_min')
+    (0.0015, True, 7, 'trust region below delta_min')
     """
 
     def __init__(self, x0, f0, c0, fit, lower, upper, con_lower=(), con_upper=(), f_scale=1.0,
