@@ -49,7 +49,7 @@ KRIGING_STEP_TOL = 1e-6
 
 
 class PolishPhase:
-    """The polish rule of one run and its current SLSQP.
+    """The polish rule of one run and its current polish (SLSQP or trust region).
 
     Parameters
     ----------
@@ -69,17 +69,18 @@ class PolishPhase:
     Raises
     ------
     ValueError
-        If ``gradient_polish`` is on with several objectives, or ``polish_derivatives`` is
-        ``"model"`` without ``gradients``.
+        If ``gradient_polish`` is on with several objectives, ``polish_derivatives`` is
+        ``"model"`` without ``gradients``, or the kriging is needed without `new_surrogate`.
 
     Attributes
     ----------
     starts : list of int
         The sample index each polish started from, in order.
-    polish : GradientPolish or None
+    polish : GradientPolish or KrigingTrustPolish or None
         The polish running (None between two).
     kriging : KrigingGradients or None
-        Where the derivatives come from when they are the kriging's (None: the model's).
+        The kriging models of the polish when it uses them (None: the model's derivatives,
+        or no polish).
     timing : dict
         ``fit_time``: seconds the last polish point spent fitting the kriging models.
     answer_fit_time : float
@@ -114,8 +115,9 @@ class PolishPhase:
         self.starts, self.polish, self.timing = [], None, {"fit_time": 0.0}
         self.answer_fit_time = 0.0
         self.kriging, self.method = None, options.get("polish_method", "slsqp")
-        if self.method == "trust_region" or derivatives == "kriging" or (
-                derivatives == "auto" and not options.get("gradients")):
+        if options["gradient_polish"] > 0 and (self.method == "trust_region" or (
+                derivatives == "kriging" or (derivatives == "auto"
+                                             and not options.get("gradients")))):
             if new_surrogate is None:
                 raise ValueError("`new_surrogate` is needed for the kriging derivatives.")
             self.kriging = KrigingGradients(new_surrogate, options.get("theta_growth", 0.1),

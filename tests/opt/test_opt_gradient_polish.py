@@ -164,6 +164,7 @@ def test_gradient_polish_options_are_checked():
     assert _optimizer(0, gradients=False).polish.kriging is not None
     assert _optimizer(0).polish.kriging is None
     assert _optimizer(0, polish_derivatives="kriging").polish.kriging is not None
+    assert _optimizer(0, polish=0.0, gradients=False).polish.kriging is None  # no polish
 
 
 def test_slsqp_worker_reaches_the_kkt_point_and_asks_each_point_once():
