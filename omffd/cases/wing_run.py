@@ -38,12 +38,15 @@ measured on a shared two-core machine (load average in brackets), 24 December 20
   quick    12 +  4 +  4, SLSQP   4  what the test suite runs: 13-14 s with --no-reference
                                     (1.5-1.7)
   default  81 + 80 + 80, SLSQP 100  the paper's counts, lighter kriging and infill searches:
-                                    694 s (the defaults; 2), 701 s (--wave-drag oas; 1-2);
+                                    329 s (the defaults; 1-2); earlier versions:
+                                    694 s, 701 s (--wave-drag oas; 1-2),
                                     with --no-reference 640-1005 s
                                     (seeds 0-2, human or adaptive fine level; 1.2-4.0),
                                     71-146 s with --constraints paper (1.0-4.0)
-  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: 1919 s (the defaults),
-                                    1738 s (--wave-drag oas) (1-3)
+  paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: its two levels
+                                    95 s with --constraints paper (1.0; measured by
+                                    benchmarks/bench_wing_budget.py); earlier versions:
+                                    1919 s (the defaults), 1738 s (--wave-drag oas) (1-3)
 Earlier versions of the same day, two to six runs beside each other (load 6-21), took
 563-1723 s with the default budget and 2341-2498 s with the paper budget.
 """
