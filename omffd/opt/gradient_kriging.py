@@ -316,19 +316,24 @@ class GradientKriging(KrigingSurrogate):
         dstd : (n, n_resp, n_var) ndarray
             ``d std / dx``, with `return_std` only (zero where the standard deviation is).
         """
+        _, _, dmean, dstd = self._predict_with_gradients(x, return_std)
+        return (dmean, dstd) if return_std else dmean
+
+    def _predict_with_gradients(self, x, with_std):
+        """Mean, std (None without `with_std`) and their gradients from one pass of kernel rows."""
         self._require_fit()
-        d, out = self.n_var, []
+        d, m, out = self.n_var, len(self._models), []
         for uc in self._chunks(x, per_point=d):
             p = uc.shape[0]
-            grad = np.zeros((2, p, len(self._models), d))
+            pred, grad = np.zeros((2, p, m)), np.zeros((2, p, m, d))
             for j, fac in enumerate(self._models):
                 vrow, grow = kernel_blocks(uc, self._u, fac.theta, grad_rows=True)[:2]
-                grow = grow[:, fac.obs]
+                cross, grow = vrow[:, fac.obs], grow[:, fac.obs]
+                pred[0, :, j] = fac.mu + cross @ fac.beta
                 grad[0, :, j] = (grow @ fac.beta).reshape(p, d)
-                if not return_std:
+                if not with_std:
                     continue
-                v = sla.solve_triangular(fac.chol, vrow[:, fac.obs].T, lower=True,
-                                         check_finite=False)
+                v = sla.solve_triangular(fac.chol, cross.T, lower=True, check_finite=False)
                 # v . dv = (K^-1 k) . dk and lf . dv = (K^-1 F) . dk: no solve per derivative
                 kinv_k = sla.solve_triangular(fac.chol, v, lower=True, trans="T",
                                               check_finite=False)
@@ -338,11 +343,16 @@ class GradientKriging(KrigingSurrogate):
                 dvar = -2.0 * fac.sigma2 * (np.einsum("np,pdn->pd", kinv_k, dk)
                                             + gap[:, None] * (dk @ fac.kinv_f) / fac.ftf)
                 std = np.sqrt(np.maximum(var, 0.0))
+                pred[1, :, j] = std
                 grad[1, :, j] = np.where(std[:, None] > 0, dvar / (2.0 * np.where(
                     std > 0, std, 1.0))[:, None], 0.0)
-            out.append(grad)
-        grad = np.concatenate(out, axis=1) * (self._y_std[:, None] / (self.upper - self.lower))
-        return (grad[0], grad[1]) if return_std else grad[0]
+            out.append((pred, grad))
+        pred = np.concatenate([o[0] for o in out], axis=1)
+        grad = np.concatenate([o[1] for o in out], axis=1) * (
+            self._y_std[:, None] / (self.upper - self.lower))
+        std = pred[1] * self._y_std if with_std else None
+        return pred[0] * self._y_std + self._y_mean, std, grad[0], (grad[1] if with_std
+                                                                      else None)
 
     @property
     def has_derivatives(self):
@@ -354,7 +364,7 @@ class GradientKriging(KrigingSurrogate):
 
         The interface of :meth:`KrigingSurrogate.predict_derivatives
         <omffd.opt.surrogate.KrigingSurrogate.predict_derivatives>` (the infill polish's
-        exact derivatives): :meth:`predict` and :meth:`predict_gradient` with the deviation.
+        exact derivatives), in one pass over the kernel rows.
 
         Parameters
         ----------
@@ -376,10 +386,7 @@ class GradientKriging(KrigingSurrogate):
         >>> print(f"{dmean[0, 0, 0]:.3f} {np.cos(0.5):.3f}")
         0.878 0.878
         """
-        self._require_fit()
-        mean, std = self.predict(x)
-        dmean, dstd = self.predict_gradient(x, return_std=True)
-        return mean, std, dmean, dstd
+        return self._predict_with_gradients(x, True)
 
     def covariance(self, x):
         """Return the posterior covariance of each response between the points `x`.
