@@ -272,10 +272,10 @@ def declare_driver_options(opt):
                 desc="One objective, 'believer': points 2.. of a batch have the least "
                      "predicted objective keeping believer_std_ratio of their standard "
                      "deviation ('mean'), or the largest believed EI ('ei').")
-    opt.declare("batch_floor", default=0.05, types=float, lower=0.0,
+    opt.declare("batch_floor", default=0.01, types=float, lower=0.0,
                 desc="One objective, 'believer': smallest distance (unit cube) of points 2.. "
                      "of a batch to the other points of the batch (0: none, the rule before "
-                     "2026-12-24).")
+                     "2026-12-24; 0.05 the default until that night).")
     opt.declare("trust_region", default=False, types=bool,
                 desc="One objective: after cycles without a sufficient decrease of the best "
                      "feasible value, search a box around it that widens on success and "
