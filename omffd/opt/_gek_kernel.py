@@ -60,6 +60,22 @@ class CovarianceFactor:
                                          check_finite=False)
         self.nll = 0.5 * z.size * np.log(self.sigma2) + np.sum(np.log(np.diag(self.chol)))
 
+    @classmethod
+    def robust(cls, u, obs, z, theta, nugget):
+        """Factorize, raising the nugget by 10 until the factorization succeeds."""
+        for _ in range(8):
+            try:
+                return cls(u, obs, z, theta, nugget)
+            except np.linalg.LinAlgError:
+                nugget = max(10.0 * nugget, 1e-12)
+        raise np.linalg.LinAlgError("The kriging covariance is not positive definite.")
+
+    def posterior(self, cross):
+        """``L^-1 k``, the gap ``1 - f^T K^-1 k`` and the standardized variance at rows `cross`."""
+        v = sla.solve_triangular(self.chol, cross.T, lower=True, check_finite=False)
+        gap = 1.0 - self.lf @ v
+        return v, gap, self.sigma2 * (1.0 - np.sum(v * v, axis=0) + gap**2 / self.ftf)
+
     def nll_gradient(self, n, d):
         """Gradient of the negative concentrated log-likelihood with respect to ``log theta``."""
         r, k, s, kgg = self.pieces

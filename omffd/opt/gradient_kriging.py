@@ -164,7 +164,8 @@ class GradientKriging(KrigingSurrogate):
             if optimize:
                 fac = self._train(u, obs, z, start, rng)
             else:
-                fac = self._factor(u, obs, z, np.clip(start, *THETA_BOUNDS))
+                fac = CovarianceFactor.robust(u, obs, z, np.clip(start, *THETA_BOUNDS),
+                                              self.nugget)
             self._models.append(fac)
             thetas.append(fac.theta)
         self.theta, self._u = np.array(thetas), u
@@ -220,16 +221,6 @@ class GradientKriging(KrigingSurrogate):
         return (np.array([f.nll for f in facs]),
                 np.array([f.nll_gradient(*u.shape) for f in facs]))
 
-    def _factor(self, u, obs, z, theta):
-        """Factorize, raising the nugget by 10 until the factorization succeeds."""
-        nugget = self.nugget
-        for _ in range(8):
-            try:
-                return CovarianceFactor(u, obs, z, theta, nugget)
-            except np.linalg.LinAlgError:
-                nugget = max(10.0 * nugget, 1e-12)
-        raise np.linalg.LinAlgError("The kriging covariance is not positive definite.")
-
     def _train(self, u, obs, z, start, rng):
         """Maximize the concentrated likelihood over ``log theta`` from `n_start` starts."""
         n, d = u.shape
@@ -238,7 +229,7 @@ class GradientKriging(KrigingSurrogate):
 
         def objective(log_theta):
             try:
-                fac = self._factor(u, obs, z, np.exp(log_theta))
+                fac = CovarianceFactor.robust(u, obs, z, np.exp(log_theta), self.nugget)
             except np.linalg.LinAlgError:
                 return 1e300, np.zeros(d)
             return fac.nll, fac.nll_gradient(n, d)
@@ -251,7 +242,7 @@ class GradientKriging(KrigingSurrogate):
                            options={"maxiter": self.max_iter, "ftol": 1e-7, "gtol": 1e-5})
             if best is None or res.fun < best.fun:
                 best = res
-        return self._factor(u, obs, z, np.exp(best.x))
+        return CovarianceFactor.robust(u, obs, z, np.exp(best.x), self.nugget)
 
     def _require_fit(self):
         if not self._models:
@@ -290,9 +281,7 @@ class GradientKriging(KrigingSurrogate):
             for j, fac in enumerate(self._models):
                 cross = kernel_blocks(uc, self._u, fac.theta)[:, fac.obs]
                 mean[:, j] = fac.mu + cross @ fac.beta
-                v = sla.solve_triangular(fac.chol, cross.T, lower=True, check_finite=False)
-                gap = 1.0 - fac.lf @ v
-                var[:, j] = fac.sigma2 * (1.0 - np.sum(v * v, axis=0) + gap**2 / fac.ftf)
+                var[:, j] = fac.posterior(cross)[2]
             means.append(mean)
             varis.append(var)
         mean, var = np.vstack(means), np.vstack(varis)
@@ -333,13 +322,11 @@ class GradientKriging(KrigingSurrogate):
                 grad[0, :, j] = (grow @ fac.beta).reshape(p, d)
                 if not with_std:
                     continue
-                v = sla.solve_triangular(fac.chol, cross.T, lower=True, check_finite=False)
+                v, gap, var = fac.posterior(cross)
                 # v . dv = (K^-1 k) . dk and lf . dv = (K^-1 F) . dk: no solve per derivative
                 kinv_k = sla.solve_triangular(fac.chol, v, lower=True, trans="T",
                                               check_finite=False)
                 dk = grow.reshape(p, d, -1)
-                gap = 1.0 - fac.lf @ v
-                var = fac.sigma2 * (1.0 - np.sum(v * v, axis=0) + gap**2 / fac.ftf)
                 dvar = -2.0 * fac.sigma2 * (np.einsum("np,pdn->pd", kinv_k, dk)
                                             + gap[:, None] * (dk @ fac.kinv_f) / fac.ftf)
                 std = np.sqrt(np.maximum(var, 0.0))
@@ -406,8 +393,7 @@ class GradientKriging(KrigingSurrogate):
         cov = []
         for fac in self._models:
             cross = kernel_blocks(u, self._u, fac.theta)[:, fac.obs]
-            v = sla.solve_triangular(fac.chol, cross.T, lower=True, check_finite=False)
-            gap = 1.0 - fac.lf @ v
+            v, gap, _ = fac.posterior(cross)
             prior = kernel_blocks(u, u, fac.theta)[:, : u.shape[0]]
             cov.append(fac.sigma2 * (prior - v.T @ v + np.outer(gap, gap) / fac.ftf))
         return np.array(cov) * (self._y_std**2)[:, None, None]
