@@ -37,10 +37,12 @@ gradient-enhanced fits; the uncapped GEK of the fine level far longer).
 
 import argparse
 import contextlib
+import hashlib
 import io
 import json
 import logging
 import os
+import pickle
 import time
 
 import numpy as np
@@ -178,12 +180,26 @@ def _costs(res, prior_gradients=0):
     return prior_gradients + np.cumsum(1 + grads.astype(int))
 
 
+def _cached_coarse(cache, seed, options):
+    """Path of the kept coarse result of a seed and the coarse level's options (or None)."""
+    if cache is None:
+        return None
+    os.makedirs(cache, exist_ok=True)
+    key = hashlib.sha256(json.dumps(options, sort_keys=True, default=str).encode()).hexdigest()
+    return os.path.join(cache, f"coarse_seed{seed}_{key[:12]}.pkl")
+
+
 def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None, options=None,
-                     fine_options=None):
+                     fine_options=None, new_direction_step=None, new_direction_sides=2,
+                     coarse_cache=None):
     """The coarse and the fine level (81 + 80, then 80), with or without gradients.
 
     `options` are further driver options of both levels (e.g. ``gradient_polish``),
-    `fine_options` those of the fine level on top of them.
+    `fine_options` those of the fine level on top of them; `new_direction_step` and
+    `new_direction_sides` those of :class:`HierarchicalOptimization`. With `coarse_cache` (a
+    directory) the coarse level's result is kept there (a pickle per seed and coarse options)
+    and read back instead of running the coarse level again: the coarse level is the same
+    for every fine-level variant.
     """
     fine0, fine_map = coarse.refine(FINE_STATIONS)
     mapping = _memoized(fine_map)
@@ -207,9 +223,18 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
 
         return build_fine, mapping
 
+    path = _cached_coarse(coarse_cache, seed, common)
+    given = ()
+    if path is not None and os.path.exists(path):
+        with open(path, "rb") as f:
+            given = (pickle.load(f),)
     t0 = time.perf_counter()
-    res = HierarchicalOptimization([build_coarse, refine]).run()
+    res = HierarchicalOptimization([build_coarse, refine], new_direction_step=new_direction_step,
+                                   new_direction_sides=new_direction_sides).run(given)
     wall = time.perf_counter() - t0
+    if path is not None and not given:
+        with open(path, "wb") as f:
+            pickle.dump(res.levels[0], f)
     lc, lf = res.levels
     feas_c = lc.success & (lc.c_model[:, 0] >= CL_MIN - 1e-6)
     feas_f = lf.success & (lf.c_model[:, 0] >= CL_MIN - 1e-6)
@@ -275,6 +300,16 @@ def main():
                         help="log every infill cycle (the best so far, the cycle's times)")
     parser.add_argument("--hierarchical", action="store_true",
                         help="the hierarchical rows (81 + 80, then 80) instead of the coarse")
+    parser.add_argument("--new-direction-step", type=float, default=None,
+                        help="with --hierarchical: HierarchicalOptimization's "
+                             "new_direction_step (an axial design along the fine level's new "
+                             "directions, this fraction of each range from the best mapped "
+                             "sample)")
+    parser.add_argument("--new-direction-sides", type=int, default=2, choices=[1, 2])
+    parser.add_argument("--coarse-cache", default=None,
+                        help="with --hierarchical: a directory keeping each seed's coarse "
+                             "result (per coarse options), read back instead of running the "
+                             "coarse level again (its wall time is then not in the row's)")
     parser.add_argument("--methods", nargs="+", default=["omffd", "omffd-gradients", "egobox",
                                                           "slsqp"],
                         choices=["omffd", "omffd-gradients", "egobox", "slsqp"],
@@ -380,7 +415,10 @@ def main_hierarchical(par, args):
                 run = run_hierarchical(par, seed, name == "omffd-gradients",
                                        gek_max_gradients=args.gek_max_gradients,
                                        options=json.loads(args.options),
-                                       fine_options=json.loads(args.fine_options))
+                                       fine_options=json.loads(args.fine_options),
+                                       new_direction_step=args.new_direction_step,
+                                       new_direction_sides=args.new_direction_sides,
+                                       coarse_cache=args.coarse_cache)
             if args.label and name in ("omffd", "omffd-gradients"):
                 name = args.label
             run.update(method=name, seed=seed)

@@ -14,7 +14,9 @@ A finer level whose driver has ``gradients=True`` computes the total derivatives
 at every mapped sample (one model run and ``compute_totals`` each, counted as gradient
 evaluations, not in the budget): the mapped samples all lie in the coarser subspace, and
 these fine-space gradients tell the finer models how the responses change along the new
-directions.
+directions. Without gradients, ``new_direction_step`` starts each finer level with an axial
+design around the best mapped sample along those directions
+(:func:`~omffd.opt.new_direction_design.new_direction_design`), a few of its evaluations.
 """
 
 import logging
@@ -170,6 +172,15 @@ class HierarchicalOptimization:
         ``refine(previous_result) -> (build, mapping)`` that decides the next level from the
         previous one (adaptive mode, e.g. with :func:`select_by_significance`).
 
+    new_direction_step : float, optional
+        Start every finer level with an axial design along the directions its mapped samples
+        do not span (:func:`~omffd.opt.new_direction_design.new_direction_design`), around the
+        best mapped sample, at this fraction of each variable's range: the level's
+        ``initial_cases`` (evaluated first, counted in its budget, replayed by a restart like
+        any initial design). Default none: the level starts with its infill.
+    new_direction_sides : {1, 2}
+        Points per new direction of that design: both sides, or the side with more room.
+
     Notes
     -----
     With several objectives every sample of every objective is mapped; a level whose driver
@@ -201,7 +212,7 @@ class HierarchicalOptimization:
     ([0, 0, 0, 0, 0, 1, 1, 1, 1, 1], 10)
     """
 
-    def __init__(self, levels):
+    def __init__(self, levels, new_direction_step=None, new_direction_sides=2):
         levels = list(levels)
         if not levels:
             raise ValueError("`levels` must hold at least one level.")
@@ -212,10 +223,32 @@ class HierarchicalOptimization:
                                       and callable(lev[0]) and callable(lev[1]))):
                 raise TypeError(f"`levels[{i}]` must be a (build, mapping) tuple or a "
                                 "callable refine(previous_result).")
+        if new_direction_step is not None and not (
+                isinstance(new_direction_step, (float, int)) and 0.0 < new_direction_step <= 1.0):
+            raise ValueError("`new_direction_step` must be a number in (0, 1] or None, got "
+                             f"{plain(new_direction_step)}.")
+        if new_direction_sides not in (1, 2):
+            raise ValueError(f"`new_direction_sides` must be 1 or 2, got "
+                             f"{plain(new_direction_sides)}.")
         self.levels = levels
+        self.new_direction_step, self.new_direction_sides = new_direction_step, new_direction_sides
 
-    @staticmethod
-    def _run_level(build, prior, ref_point=None):
+    def _new_direction_cases(self, driver, prior, best):
+        """Return the axial design around mapped sample `best` as ``initial_cases``."""
+        from omffd.opt.driver_layout import DriverLayout
+        from omffd.opt.new_direction_design import new_direction_design
+
+        if driver.options["initial_cases"] is not None:
+            raise ValueError("`new_direction_step` sets the finer levels' `initial_cases`; "
+                             "their drivers must not have their own.")
+        lay = DriverLayout(driver)
+        x = lay.to_scaled("design_var", np.asarray(prior["x"], dtype=float))
+        pts = lay.to_model("design_var", new_direction_design(
+            x, x[best], lay.lower, lay.upper, float(self.new_direction_step),
+            self.new_direction_sides))
+        return [{name: p[sl].copy() for name, sl in lay.slices.items()} for p in pts]
+
+    def _run_level(self, build, prior, ref_point=None, best=None):
         from omffd.opt.surrogate_driver import SurrogateDriver
 
         prob = build()
@@ -227,6 +260,9 @@ class HierarchicalOptimization:
             prob.setup()
         if prior is not None:
             driver.options["prior_samples"] = prior
+            if self.new_direction_step is not None and best is not None:
+                prob.final_setup()
+                driver.options["initial_cases"] = self._new_direction_cases(driver, prior, best)
         if ref_point is not None and driver.options["ref_point"] is None:
             driver.options["ref_point"] = list(ref_point)  # one hypervolume over the levels
         prob.run_driver()
@@ -234,23 +270,36 @@ class HierarchicalOptimization:
         prob.cleanup()
         return result
 
-    def run(self):
+    def run(self, given=()):
         """Run every level.
+
+        Parameters
+        ----------
+        given : sequence of SurrogateResult, optional
+            The results of the first levels from an earlier run of the same levels (e.g.
+            kept with :mod:`pickle`): they are not run again, the next level starts from the
+            last of them.
 
         Returns
         -------
         HierarchicalResult
             The result of each level and the joined history.
         """
-        results = []
+        results = list(given)
+        if len(results) > len(self.levels):
+            raise ValueError(f"`given` holds {len(results)} results for "
+                             f"{len(self.levels)} levels.")
         for i, lev in enumerate(self.levels):
+            if i < len(given):
+                continue
             if i == 0:
                 build, prior = lev, None
             else:
                 build, mapping = lev(results[-1]) if not isinstance(lev, tuple) else lev
                 prior = results[-1].prior_samples(mapping)
             ref = results[0].ref_point_model if results else None
-            res = self._run_level(build, prior, ref)
+            best = results[-1].best_index if results else None
+            res = self._run_level(build, prior, ref, best)
             results.append(res)
             _logger.info("level %d: %d variables, %d new evaluations, %d gradients, %d reused. "
                          "%s.", i, res.x.shape[1], res.n_evaluations, res.n_gradients,
