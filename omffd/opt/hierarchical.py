@@ -233,7 +233,7 @@ class HierarchicalOptimization:
         self.levels = levels
         self.new_direction_step, self.new_direction_sides = new_direction_step, new_direction_sides
 
-    def _new_direction_cases(self, driver, prior, best):
+    def _new_direction_cases(self, driver, prior, best, n_coarse):
         """Return the axial design around mapped sample `best` as ``initial_cases``."""
         from omffd.opt.driver_layout import DriverLayout
         from omffd.opt.new_direction_design import new_direction_design
@@ -245,10 +245,10 @@ class HierarchicalOptimization:
         x = lay.to_scaled("design_var", np.asarray(prior["x"], dtype=float))
         pts = lay.to_model("design_var", new_direction_design(
             x, x[best], lay.lower, lay.upper, float(self.new_direction_step),
-            self.new_direction_sides))
+            self.new_direction_sides, n_new=max(lay.n_var - n_coarse, 0)))
         return [{name: p[sl].copy() for name, sl in lay.slices.items()} for p in pts]
 
-    def _run_level(self, build, prior, ref_point=None, best=None):
+    def _run_level(self, build, prior, ref_point=None, best=None, n_coarse=None):
         from omffd.opt.surrogate_driver import SurrogateDriver
 
         prob = build()
@@ -262,7 +262,8 @@ class HierarchicalOptimization:
             driver.options["prior_samples"] = prior
             if self.new_direction_step is not None and best is not None:
                 prob.final_setup()
-                driver.options["initial_cases"] = self._new_direction_cases(driver, prior, best)
+                driver.options["initial_cases"] = self._new_direction_cases(
+                    driver, prior, best, n_coarse)
         if ref_point is not None and driver.options["ref_point"] is None:
             driver.options["ref_point"] = list(ref_point)  # one hypervolume over the levels
         prob.run_driver()
@@ -299,7 +300,8 @@ class HierarchicalOptimization:
                 prior = results[-1].prior_samples(mapping)
             ref = results[0].ref_point_model if results else None
             best = results[-1].best_index if results else None
-            res = self._run_level(build, prior, ref, best)
+            res = self._run_level(build, prior, ref, best,
+                                  results[-1].x.shape[1] if results else None)
             results.append(res)
             _logger.info("level %d: %d variables, %d new evaluations, %d gradients, %d reused. "
                          "%s.", i, res.x.shape[1], res.n_evaluations, res.n_gradients,

@@ -16,7 +16,7 @@ from omffd._messages import plain
 __all__ = ["new_direction_design"]
 
 
-def new_direction_design(x, center, lower, upper, step, sides=2, rank_tol=1e-8):
+def new_direction_design(x, center, lower, upper, step, sides=2, n_new=None, rank_tol=1e-8):
     """Return axial points around `center` along the variables the samples `x` do not span.
 
     Parameters
@@ -33,9 +33,14 @@ def new_direction_design(x, center, lower, upper, step, sides=2, rank_tol=1e-8):
     sides : {1, 2}
         Two points per new direction (``center -+ step``), or one, on the side with more room
         to its bound.
+    n_new : int, optional
+        Number of new directions, e.g. the finer level's variables less the coarser level's:
+        those of the smallest singular values of the centred samples. Default: the
+        singular values below ``rank_tol`` times the largest. Give it when the mapping is not
+        linear (the mapped samples then lie on a curved subspace, of full rank).
     rank_tol : float
-        Singular values of the centred samples (in the unit cube of the bounds) below
-        ``rank_tol`` times the largest count as zero.
+        Without `n_new`: singular values of the centred samples (in the unit cube of the
+        bounds) below ``rank_tol`` times the largest count as zero.
 
     Returns
     -------
@@ -49,12 +54,12 @@ def new_direction_design(x, center, lower, upper, step, sides=2, rank_tol=1e-8):
     -----
     The samples span the subspace of their centred values in the unit cube of the bounds
     (a singular value decomposition); its orthogonal complement, of dimension ``k = n_var -
-    rank``, holds the directions they know nothing along. The design moves ``k`` single
-    variables -- those with the largest part in the complement, chosen by a QR decomposition
-    with column pivoting of its basis, so that they are independent of the span and of each
-    other -- rather than along the complement's oblique basis vectors, which stay inside the
-    bounds less often. For a pilot-point refinement these are the coordinates of the added
-    pilots.
+    rank`` (or `n_new`: the directions of the `n_new` smallest singular values), holds the
+    directions they know nothing along. The design moves ``k`` single variables -- those with
+    the largest part in the complement, chosen by a QR decomposition with column pivoting of
+    its basis, so that they are independent of the span and of each other -- rather than
+    along the complement's oblique basis vectors, which stay inside the bounds less often.
+    For a pilot-point refinement these are the coordinates of the added pilots.
 
     Examples
     --------
@@ -83,8 +88,13 @@ def new_direction_design(x, center, lower, upper, step, sides=2, rank_tol=1e-8):
     u = (x - lower) / span
     uc = np.clip((center - lower) / span, 0.0, 1.0)
     _, sv, vt = np.linalg.svd(u - u.mean(axis=0), full_matrices=True)
-    rank = int(np.sum(sv > rank_tol * max(sv.max(initial=0.0), 1e-300)))
-    k = n_var - rank
+    if n_new is None:
+        k = n_var - int(np.sum(sv > rank_tol * max(sv.max(initial=0.0), 1e-300)))
+    elif isinstance(n_new, (int, np.integer)) and 0 <= n_new <= n_var:
+        k = int(n_new)
+    else:
+        raise ValueError(f"`n_new` must be an integer in [0, {n_var}], got {plain(n_new)}.")
+    rank = n_var - k
     if k == 0:
         return np.zeros((0, n_var))
     _, _, piv = qr(vt[rank:], pivoting=True, mode="economic")

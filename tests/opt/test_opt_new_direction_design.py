@@ -72,6 +72,17 @@ def test_design_clips_to_the_bounds_and_drops_points_clipped_onto_the_center():
     np.testing.assert_allclose([v for _, v in values], [0.5, 0.45, 1.0], rtol=1e-12)
 
 
+def test_n_new_takes_the_directions_of_the_smallest_singular_values_of_curved_samples():
+    coarse = np.random.default_rng(2).uniform(-1.0, 1.0, (30, 3))
+    x = _mapping(coarse)
+    x[:, 1] += 0.01 * coarse[:, 0] ** 2  # a slightly curved map: the samples have full rank
+    x[:, 3] += 0.01 * coarse[:, 2] ** 2
+    lower, upper = np.full(5, -1.5), np.full(5, 1.5)
+    assert new_direction_design(x, x[0], lower, upper, 0.1).shape == (0, 5)
+    pts = new_direction_design(x, x[0], lower, upper, 0.1, n_new=2)
+    assert sorted(int(np.flatnonzero(p != x[0])[0]) for p in pts) == [1, 1, 3, 3]
+
+
 def test_design_is_empty_when_the_samples_span_every_direction():
     x = np.random.default_rng(0).random((10, 3))
     assert new_direction_design(x, x[0], np.zeros(3), np.ones(3), 0.2).shape == (0, 3)
@@ -82,6 +93,8 @@ def test_design_is_empty_when_the_samples_span_every_direction():
     (dict(step=1.5), "`step` must be a number in \\(0, 1\\]"),
     (dict(step="0.1"), "`step` must be a number"),
     (dict(sides=3), "`sides` must be 1 or 2, got 3"),
+    (dict(n_new=6), "`n_new` must be an integer in \\[0, 5\\], got 6"),
+    (dict(n_new=1.0), "`n_new` must be an integer"),
     (dict(center=np.zeros(4)), "`center` must have shape \\(5,\\)"),
     (dict(upper=-np.ones(5)), "`lower` and `upper` must have shape \\(5,\\) with lower < upper"),
 ])
@@ -116,6 +129,31 @@ def test_fine_level_starts_with_the_axial_design_counted_in_its_budget():
     # moving a new knot towards the sine lowers the misfit below the coarse optimum at once:
     # the axial points alone give the fine level's best at least this much below the coarse's
     assert f.f[ev[:4]].min() < c.best_f - 0.02
+
+
+def test_the_axial_design_lets_the_fine_level_fit_the_added_knots():
+    """3 then 7 knots (4 new directions), 16 fine evaluations of which 8 axial points.
+
+    Without the design the fine level's misfit stays above 0.05 (0.077 measured), with it
+    below 0.02 (0.0064 measured): 8 of the 16 evaluations on the new knots are worth more
+    than 16 infill points whose kriging knows nothing along them.
+    """
+    fine = np.linspace(0.0, 1.0, 7)
+
+    def mapping(x):
+        return np.array([np.interp(fine, COARSE, xi) for xi in x])
+
+    def run(step):
+        return HierarchicalOptimization([
+            _builder(COARSE, n_initial=12, max_evaluations=24, batch_size=4),
+            (_builder(fine, max_evaluations=16, batch_size=4), mapping),
+        ], new_direction_step=step).run()
+
+    with_design, without = run(0.1), run(None)
+    assert with_design.levels[0].best_f == without.levels[0].best_f > 0.2
+    assert with_design.levels[1].n_evaluations == 16 == without.levels[1].n_evaluations
+    assert with_design.levels[1].best_f < 0.02
+    assert without.levels[1].best_f > 0.05
 
 
 def test_given_results_are_not_run_again(tmp_path):
