@@ -218,8 +218,8 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
 
         def build_fine():
             return _problem(fine, SurrogateDriver(n_initial=0, max_evaluations=n_fine,
-                                                  surrogate=fine_surrogate, **fine_common),
-                            setup=False)
+                                                  **{"surrogate": fine_surrogate,
+                                                     **fine_common}), setup=False)
 
         return build_fine, mapping
 
