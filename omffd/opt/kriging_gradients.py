@@ -4,10 +4,12 @@ Without the model's derivatives (option ``gradients`` off), the gradient polish 
 incumbent (:class:`~omffd.opt.polish_phase.PolishPhase`) runs SLSQP on the model's values with
 the derivatives of the kriging means of the objective and of the constraints as their
 gradients. :class:`KrigingGradients` fits those models to every successful sample -- the point
-just evaluated included -- and returns the mean's derivatives at a sample: exact for SMT's
-``KRG`` (:meth:`~omffd.opt.surrogate.KrigingSurrogate.predict_derivatives`), second-order
+just evaluated included -- and returns the mean's derivatives at a sample: exact for a model
+predicted in NumPy (``KRG`` and ``KPLS`` with the kernels of
+:class:`~omffd.opt.kriging_predictor.KrigingPredictor`;
+:meth:`~omffd.opt.surrogate.KrigingSurrogate.predict_derivatives`), second-order
 differences of the mean (step ``1e-4`` of each variable's range, central inside the bounds,
-one-sided next to one) for a model predicted by SMT (``KPLS``). The hyperparameters are
+one-sided next to one) for one predicted by SMT (``has_derivatives`` False). The hyperparameters are
 optimized at the first fit and again once the successful samples have grown by the fraction
 ``theta_growth``; in between each fit keeps them (one factorization per response), as the
 infill cycle's fits do. Everything is decided by the samples, so a run that replays its
