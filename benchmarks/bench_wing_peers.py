@@ -25,11 +25,16 @@ gradients, per function + gradient cost; ``--options`` (a JSON dict of driver op
 ``'{"gradients": true, "gek_max_gradients": 40, "gradient_polish": 0.25}'``) sets the
 driver of the ``omffd`` rows, and with ``--hierarchical`` both levels of the ``omffd`` and
 ``omffd-gradients`` rows (``--fine-options`` the fine level's on top); ``--label`` names
-those rows.
+those rows. With ``--hierarchical``, ``--new-direction-step`` starts the fine level with an
+axial design along its new directions (``HierarchicalOptimization``'s option), and
+``--coarse-cache DIR`` keeps each seed's coarse result (a pickle per seed and coarse options)
+and reads it back instead of running the coarse level again, so that fine-level variants
+start from the same 161 samples (the row's wall time is then the fine level's).
 
 Usage: ``python benchmarks/bench_wing_peers.py [--seeds 0 1 2] [--budget 161] [--options
 JSON] [--label TEXT] [--hierarchical [--methods ...] [--gek-max-gradients 40]
-[--fine-options JSON]] [--verbose] [--json out.json]``.
+[--fine-options JSON] [--new-direction-step 0.1 [--new-direction-sides 2]]
+[--coarse-cache DIR]] [--verbose] [--json out.json]``.
 egobox is a benchmark-only dependency (the ``dev`` extra). The coarse rows take about 2 x 1-2
 min per seed on two cores, the hierarchical rows 13-25 min each at a load of 16-20 (the
 gradient-enhanced fits; the uncapped GEK of the fine level far longer).

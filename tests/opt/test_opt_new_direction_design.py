@@ -185,3 +185,29 @@ def test_new_direction_design_refuses_a_finer_driver_with_its_own_initial_cases(
     ], new_direction_step=0.1)
     with pytest.raises(ValueError, match="must not have their own"):
         hier.run()
+
+
+def test_a_restarted_fine_level_replays_the_axial_design_without_running_the_model(tmp_path):
+    def fine_builder(path, **options):
+        build = _builder(FINE, max_evaluations=8, batch_size=4, **options)
+
+        def with_recorder():
+            prob = build()
+            prob.driver.add_recorder(om.SqliteRecorder(str(path)))
+            return prob
+
+        return with_recorder
+
+    first = _run(0.1, 8)
+    coarse = first.levels[0]
+
+    def run(build):
+        return HierarchicalOptimization([_builder(COARSE), (build, _mapping)],
+                                        new_direction_step=0.1).run(given=[coarse])
+
+    a = run(fine_builder(tmp_path / "a.sql")).levels[1]
+    b = run(fine_builder(tmp_path / "b.sql", restart_from=str(tmp_path / "a.sql"))).levels[1]
+    np.testing.assert_array_equal(b.x, a.x)
+    np.testing.assert_array_equal(b.f, a.f)
+    assert np.sum(a.source == "evaluated") == 8 and np.sum(b.source == "evaluated") == 0
+    assert np.sum(b.source == "restart") == 8
