@@ -287,11 +287,11 @@ class HierarchicalOptimization:
             The result of each level and the joined history.
         """
         results = list(given)
-        if len(results) > len(self.levels):
-            raise ValueError(f"`given` holds {len(results)} results for "
-                             f"{len(self.levels)} levels.")
+        n_given = len(results)
+        if n_given > len(self.levels):
+            raise ValueError(f"`given` holds {n_given} results for {len(self.levels)} levels.")
         for i, lev in enumerate(self.levels):
-            if i < len(given):
+            if i < n_given:
                 continue
             if i == 0:
                 build, prior = lev, None
