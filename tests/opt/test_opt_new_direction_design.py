@@ -113,8 +113,14 @@ def _run(step, n_fine, given=()):
     return hier.run(given)
 
 
-def test_fine_level_starts_with_the_axial_design_counted_in_its_budget():
-    res = _run(0.1, 8)
+@pytest.fixture(scope="module")
+def two_levels():
+    """A run with the axial design: 24 coarse, then 8 fine evaluations (4 of them axial)."""
+    return _run(0.1, 8)
+
+
+def test_fine_level_starts_with_the_axial_design_counted_in_its_budget(two_levels):
+    res = two_levels
     c, f = res.levels
     ev = np.flatnonzero(f.source == "evaluated")
     assert ev.size == 8 == f.n_evaluations
@@ -156,16 +162,21 @@ def test_the_axial_design_lets_the_fine_level_fit_the_added_knots():
     assert without.levels[1].best_f > 0.05
 
 
-def test_given_results_are_not_run_again(tmp_path):
-    full = _run(0.1, 4)
+def test_given_results_are_not_run_again(tmp_path, two_levels):
+    full = two_levels
     path = tmp_path / "coarse.pkl"
     path.write_bytes(pickle.dumps(full.levels[0]))
-    again = _run(0.1, 4, given=(pickle.loads(path.read_bytes()),))
-    assert again.levels[0].n_evaluations == full.levels[0].n_evaluations
+    def coarse_not_run():
+        raise AssertionError("the given coarse level was built again")
+
+    again = HierarchicalOptimization([
+        coarse_not_run, (_builder(FINE, max_evaluations=8, batch_size=4), _mapping),
+    ], new_direction_step=0.1).run(given=(pickle.loads(path.read_bytes()),))
+    assert again.n_evaluations == full.n_evaluations  # the coarse level's counted once
     np.testing.assert_array_equal(again.levels[1].x, full.levels[1].x)
     np.testing.assert_array_equal(again.levels[1].f, full.levels[1].f)
     with pytest.raises(ValueError, match="`given` holds 3 results for 2 levels"):
-        _run(0.1, 4, given=(full.levels[0],) * 3)
+        _run(0.1, 8, given=(full.levels[0],) * 3)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -187,7 +198,8 @@ def test_new_direction_design_refuses_a_finer_driver_with_its_own_initial_cases(
         hier.run()
 
 
-def test_a_restarted_fine_level_replays_the_axial_design_without_running_the_model(tmp_path):
+def test_a_restarted_fine_level_replays_the_axial_design_without_running_the_model(tmp_path,
+                                                                                   two_levels):
     def fine_builder(path, **options):
         build = _builder(FINE, max_evaluations=8, batch_size=4, **options)
 
@@ -198,8 +210,7 @@ def test_a_restarted_fine_level_replays_the_axial_design_without_running_the_mod
 
         return with_recorder
 
-    first = _run(0.1, 8)
-    coarse = first.levels[0]
+    coarse = two_levels.levels[0]
 
     def run(build):
         return HierarchicalOptimization([_builder(COARSE), (build, _mapping)],
