@@ -11,6 +11,7 @@ import os
 import numpy as np
 
 from omffd._messages import plain
+from omffd.opt.batch_schedule import check_batch_schedule
 
 __all__ = ["DRIVER_ONLY", "OPTIMIZER_OPTIONS", "declare_driver_options", "optimizer_options"]
 
@@ -54,6 +55,8 @@ def _check(name, value, spec):
                 " or ".join(t.__name__ for t in types))
             raise TypeError(f"Option `{name}` must be of type {want}, got "
                             f"{type(value).__name__}.")
+    if spec.get("check_valid") is not None:
+        spec["check_valid"](name, value)
     lower, upper = spec.get("lower"), spec.get("upper")
     if (lower is not None and value < lower) or (upper is not None and value > upper):
         raise ValueError(f"Option `{name}` must lie in [{lower}, {upper}], got {plain(value)}.")
@@ -276,6 +279,19 @@ def declare_driver_options(opt):
                 desc="One objective, 'believer': smallest distance (unit cube) of points 2.. "
                      "of a batch to the other points of the batch (0: none, the rule before "
                      "2026-12-24).")
+    opt.declare("first_point", default="mean", values=("mean", "ei"),
+                desc="One objective: the first point of each batch (the point of a batch of "
+                     "one) is the least predicted objective ('mean') or the largest log EI "
+                     "('ei', polished from infill_polish members of largest EI once "
+                     "polish_after is reached, as egobox's points); with the polish and a "
+                     "batch of two or more the other criterion gives the second point.")
+    opt.declare("batch_schedule", default=None, types=list, allow_none=True,
+                check_valid=check_batch_schedule,
+                desc="Batch sizes that change with the infill budget used: a list of pairs "
+                     "[fraction, size], fractions increasing in [0, 1]; from that fraction "
+                     "of the infill budget (max_evaluations less the initial design) on, "
+                     "batches of that size (batch_size before the first); e.g. [[0.0, 1], "
+                     "[0.25, 4]]: single points first. None: batch_size throughout.")
     opt.declare("trust_region", default=False, types=bool,
                 desc="One objective: after cycles without a sufficient decrease of the best "
                      "feasible value, search a box around it that widens on success and "

@@ -24,16 +24,13 @@ from omffd.opt.acquisition import (
     log_probability_of_feasibility_gradient,
 )
 from omffd.opt.candidates import infill_constraints, nearest_distance, pick_candidates
-from omffd.opt.dominance import constraint_violation
 from omffd.opt.genetic_algorithm import nsga2
 from omffd.opt.infill_batch import grow_batch, random_fill, search_settings
-from omffd.opt.local_search import local_minimize
+from omffd.opt.infill_polish import polish_infill
 
 __all__ = ["InfillResult", "infill_search"]
 
 _LOG_FLOOR = -1e6
-#: Constraint value (scaled) accepted at the end of a polish, which ends on the boundary.
-_POLISH_TOL = 1e-8
 #: Standard deviations of a predicted constraint ("mean" mode) that a polished point keeps
 #: inside the constraint's interval: a point polished onto the predicted boundary is as
 #: often infeasible as not, one kept a standard deviation inside is feasible with a
@@ -168,7 +165,7 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
                   failure_radius=0.05, min_distance=1e-3, pop_size=100, n_generations=100,
                   seed=None, initial_population=None, believe=None, believer_std_ratio=0.3,
                   n_polish=0, believer_rule="mean", batch_floor=0.0, search_box=None,
-                  predict_derivatives=None):
+                  predict_derivatives=None, first_point="mean"):
     """Find a batch of new sample points by NSGA-II over (predicted objective, EI).
 
     Parameters
@@ -245,6 +242,12 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         plus (n, n_var) and (n, n_con, n_var). Given, the polish uses these exact
         derivatives of its criteria (in either constraint mode) instead of forward
         differences.
+    first_point : {"mean", "ei"}
+        The first point of the batch (the point of a batch of one): the least predicted
+        objective (of the front, or polished), or the largest ``log EI`` (plus ``log PoF``;
+        the front's, or polished from the `n_polish` members of largest EI, as egobox
+        chooses its points). With a polish and a batch of two or more, the other criterion
+        gives the second point.
 
     Returns
     -------
@@ -278,14 +281,16 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
     if front.size == 0:  # nothing feasible: the least violating first front
         front = np.flatnonzero(res.rank == 0)
     order = front[np.argsort(res.f[front, 0], kind="stable")]
-    polished, best_lei = _polished(_objectives(predict, f_min, *settings, margin=_POLISH_MARGIN),
-                                   res, order, initial_population, n_polish, lower, upper,
-                                   taken_u, min_distance, batch_size, box,
-                                   _criterion_derivatives(predict_derivatives, f_min, *settings,
-                                                          margin=_POLISH_MARGIN))
+    polished, best_lei = polish_infill(
+        _objectives(predict, f_min, *settings, margin=_POLISH_MARGIN), res, order,
+        initial_population, n_polish, lower, upper, taken_u, min_distance, batch_size, box,
+        _criterion_derivatives(predict_derivatives, f_min, *settings, margin=_POLISH_MARGIN),
+        first_point)
+    first = order if first_point == "mean" else front[np.argsort(res.f[front, 1],
+                                                                 kind="stable")]
     k_front = max((1 if believe is not None else batch_size) - len(polished), 0)
     taken_p = np.vstack([taken_u, (polished.reshape(-1, lower.size) - lower) / span])
-    picked = pick_candidates(order, cand_u, taken_p, k_front, min_distance)
+    picked = pick_candidates(first, cand_u, taken_p, k_front, min_distance)
     if len(picked) < k_front:  # fill from the rest of the population, best rank first
         already = np.vstack([taken_p, cand_u[picked]]) if picked else taken_p
         others = np.setdiff1d(np.arange(res.x.shape[0]), picked)
@@ -354,43 +359,3 @@ def _search_box(search_box, lower, upper):
         raise ValueError(f"`search_box` must be two arrays of {lower.size} values with "
                          f"lower <= lo < hi <= upper, got {plain(search_box)}.")
     return lo, hi
-
-
-def _polished(objectives, res, order, initial_population, n_polish, lower, upper, taken_u,
-              min_distance, batch_size, box, derivatives=None):
-    """Return the polished least-mean and largest-EI points (see `n_polish`), and log EI.
-
-    Returns ``(points (k, n_var), best log EI among the feasible polished points)``, ``k``
-    0 to 2; each point keeps `min_distance` from the samples and from the other.
-    `derivatives` (``j -> gradient`` of criterion ``j``, see :func:`_criterion_derivatives`)
-    gives SLSQP the exact derivatives.
-    """
-    empty = np.zeros((0, lower.size))
-    if not n_polish or order.size == 0:
-        return empty, -np.inf
-    span = upper - lower
-    starts = [res.x[order[:2]]]
-    if initial_population is not None and len(initial_population):
-        starts.append(np.asarray(initial_population, dtype=float)[:1])
-    runs = [(0, np.vstack(starts))]
-    if batch_size >= 2:
-        viol = constraint_violation(res.g)
-        by_ei = np.lexsort((res.f[:, 1], viol))[:n_polish]
-        runs.append((1, res.x[by_ei]))
-    picked, best_lei = [], -np.inf
-    for j, x0 in runs:
-        def crit(x, j=j):
-            f, g = objectives(x)
-            return f[:, j], g
-
-        x, obj, g, _ = local_minimize(crit, np.clip(x0, *box), *box, max_iter=30,
-                                      gradient=None if derivatives is None else derivatives(j))
-        ok = np.all(g <= _POLISH_TOL, axis=1)
-        if j == 1 and ok.any():
-            best_lei = max(best_lei, float(-obj[ok].min()))
-        rank = np.lexsort((obj, ~ok))
-        already = np.vstack([taken_u] + [(p[None] - lower) / span for p in picked])
-        pick = pick_candidates(rank, (x - lower) / span, already, 1, min_distance, spread=False)
-        if pick and ok[pick[0]]:
-            picked.append(x[pick[0]])
-    return (np.array(picked) if picked else empty), best_lei

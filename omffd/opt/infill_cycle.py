@@ -30,6 +30,7 @@ import time
 
 import numpy as np
 
+from omffd.opt.batch_schedule import scheduled_batch_size
 from omffd.opt.gradient_kriging import GradientKriging
 from omffd.opt.infill import infill_search
 from omffd.opt.pareto_infill import pareto_infill_search
@@ -250,19 +251,39 @@ class InfillCycle:
                                  search_box=TrustRegion().search_box(
                                      s.cycle, f, feas & ok, s.x, lay.lower, lay.upper)
                                  if opts["trust_region"] else None,
-                                 predict_derivatives=_derivatives(sur, sur_c), **kwargs)
+                                 predict_derivatives=_derivatives(sur, sur_c),
+                                 first_point=opts["first_point"], **kwargs)
         pareto = s.pareto(lay.con_lower, lay.con_upper, opts["feasibility_tol"])
         seeds = pareto if pareto.size else np.argsort(viol)[:10]
         return pareto_infill_search(predict, lay.lower, lay.upper, s.f[pareto], ref, s.x,
                                     opts["batch_size"], initial_population=s.x[seeds],
                                     **kwargs)
 
+    def _infill_used(self, s):
+        """Return (infill evaluations so far, the infill budget) of the samples `s`."""
+        initial = int(np.sum((s.cycle == 0) & (s.source != "prior")))
+        return int(np.sum(s.cycle >= 1)), max(self.options["max_evaluations"] - initial, 1)
+
     def _polish(self, s):
         """Whether the infill budget used has reached ``polish_after`` (see the option)."""
+        used, total = self._infill_used(s)
+        return used >= self.options["polish_after"] * total
+
+    def batch_size(self, samples):
+        """Return the size of the next batch: ``batch_size`` or ``batch_schedule``'s.
+
+        Parameters
+        ----------
+        samples : SampleSet
+            The run's samples (their cycles tell the infill budget used).
+
+        Returns
+        -------
+        int
+        """
         opts = self.options
-        initial = int(np.sum((s.cycle == 0) & (s.source != "prior")))
-        total = max(opts["max_evaluations"] - initial, 1)
-        return int(np.sum(s.cycle >= 1)) >= opts["polish_after"] * total
+        return scheduled_batch_size(opts["batch_schedule"], opts["batch_size"],
+                                    *self._infill_used(samples))
 
     def _believer(self, predict, sur, sur_c):
         """Return ``believe(x_batch) -> predict_b`` (kriging believer), or None ('front')."""

@@ -171,7 +171,7 @@ class SurrogateOptimizer(SampleOutcome):
         Parameters
         ----------
         n : int, optional
-            Number of points of this infill batch (default the option ``batch_size``).
+            Points of this infill batch (default ``batch_size``, or ``batch_schedule``'s).
 
         Returns
         -------
@@ -292,7 +292,8 @@ class SurrogateOptimizer(SampleOutcome):
             return pts[: self._left()], True
         if lay.n_obj > 1 and self.ref_point is None:
             self.ref_point = s.reference_point(*self._feasible_args())
-        if n is not None:
+        n = self._infill.batch_size(s) if n is None else n
+        if n != opts["batch_size"]:
             self._infill.options = dict(opts, batch_size=int(n))
         try:
             self.front, self.surrogate = self._infill.run(s, rng, self.ref_point)

@@ -1,0 +1,106 @@
+"""Batch sizes by the infill budget used (``batch_schedule``) and the first point's criterion."""
+
+import numpy as np
+import openmdao.api as om
+import pytest
+
+from omffd.opt.driver_options import optimizer_options
+from omffd.opt.infill import infill_search
+from omffd.opt.surrogate_driver import SurrogateDriver
+from omffd.opt.surrogate_optimizer import SurrogateOptimizer
+
+
+def _optimizer(**options):
+    base = dict(n_initial=6, max_evaluations=18, batch_size=3, infill_pop_size=12,
+                infill_generations=5, sobol_samples=0, seed=0)
+    return SurrogateOptimizer([0.0, 0.0], [1.0, 1.0], **{**base, **options})
+
+
+def _run(opt):
+    """Run to the end on a shifted sphere; return the sizes of the batches asked."""
+    sizes = []
+    while not opt.finished:
+        X = opt.ask()
+        if X.shape[0]:
+            sizes.append(X.shape[0])
+        opt.tell(X, np.sum((X - 0.3) ** 2, axis=1))
+    return sizes
+
+
+def test_batches_follow_the_schedule_of_the_infill_budget():
+    # 12 infill evaluations: single points up to half of them, then batches of 3
+    sizes = _run(_optimizer(batch_schedule=[[0.0, 1], [0.5, 3]]))
+    assert sizes == [6] + [1] * 6 + [3, 3]
+    # before the first fraction: batch_size
+    assert _run(_optimizer(batch_schedule=[[0.75, 1]])) == [6, 3, 3, 3, 1, 1, 1]
+
+
+def test_a_resumed_scheduled_run_replays_the_earlier_one():
+    options = dict(batch_schedule=[[0.0, 1], [0.5, 3]], first_point="ei", polish_after=0.0)
+    full = _optimizer(**options)
+    _run(full)
+    s = full.samples
+    again = _optimizer(**options)
+    again.resume(s.x[:10], s.f[:10])
+    sizes = _run(again)
+    assert sizes == [1, 1, 3, 3]  # 6 initial + 4 single points replayed, the rest asked
+    np.testing.assert_array_equal(again.samples.x, s.x)
+    assert again.samples.source.tolist() == ["restart"] * 10 + ["evaluated"] * 8
+
+
+@pytest.mark.parametrize("schedule, match", [
+    ([[0.5, 4], [0.25, 1]], "entry 1 has fraction 0.25, not above the 0.5 before it"),
+    ([[0.0, 0]], "entry 0 has size 0, not an integer >= 1"),
+    ([[1.5, 2]], "entry 0 has fraction 1.5, not a number in"),
+    ([[0.2]], r"entry 0 must be a pair \[fraction, size\]"),
+])
+def test_a_bad_schedule_is_an_error_naming_the_option(schedule, match):
+    with pytest.raises(ValueError, match="Option `batch_schedule`: " + match):
+        optimizer_options(batch_schedule=schedule)
+    driver = SurrogateDriver()
+    with pytest.raises(ValueError, match="Option `batch_schedule`: " + match):
+        driver.options["batch_schedule"] = schedule
+    with pytest.raises(ValueError, match="Option `first_point` must be one of"):
+        optimizer_options(first_point="max")
+
+
+def _predict(x):
+    """Mean least at 0.2 (tiny deviation there), deviation large around 0.8: EI best there."""
+    fm = np.sum((x - 0.2) ** 2, axis=1)
+    fs = 0.01 + np.exp(-20.0 * np.sum((x - 0.8) ** 2, axis=1))
+    none = np.zeros((x.shape[0], 0))
+    return fm, fs, none, none
+
+
+@pytest.mark.parametrize("n_polish", [0, 5])
+def test_the_first_point_is_the_least_mean_or_the_largest_ei(n_polish):
+    samples = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    kw = dict(pop_size=30, n_generations=20, seed=0, n_polish=n_polish)
+    by_mean = infill_search(_predict, [0.0, 0.0], [1.0, 1.0], 0.0, samples, 1, **kw).x
+    by_ei = infill_search(_predict, [0.0, 0.0], [1.0, 1.0], 0.0, samples, 1,
+                          first_point="ei", **kw).x
+    assert by_mean.shape == by_ei.shape == (1, 2)
+    assert np.linalg.norm(by_mean[0] - 0.2) < 0.05
+    # EI of N(m, s) below 0: largest near 0.8 (s ~ 1) where m is 0.72, tiny at 0.2 (s 0.01)
+    assert np.linalg.norm(by_ei[0] - 0.8) < 0.15
+    if n_polish:
+        assert np.linalg.norm(by_mean[0] - 0.2) < 1e-4  # polished onto the minimum
+    with pytest.raises(ValueError, match="`first_point` must be 'mean' or 'ei', got 'max'"):
+        infill_search(_predict, [0.0, 0.0], [1.0, 1.0], 0.0, samples, 1, first_point="max",
+                      **kw)
+
+
+def test_the_driver_takes_the_schedule():
+    prob = om.Problem(reports=False)
+    prob.model.add_subsystem("c", om.ExecComp("f = (x[0] - 0.3)**2 + (x[1] - 0.3)**2",
+                                              x=np.zeros(2)), promotes=["*"])
+    prob.model.add_design_var("x", lower=0.0, upper=1.0)
+    prob.model.add_objective("f")
+    prob.driver = SurrogateDriver(n_initial=6, max_evaluations=12, batch_size=3,
+                                  batch_schedule=[[0.0, 1], [0.5, 3]], infill_pop_size=12,
+                                  infill_generations=5, sobol_samples=0, seed=0,
+                                  progress=False)
+    prob.setup()
+    prob.run_driver()
+    cycles = prob.driver.optimization_result.history
+    assert [h["n_evaluations"] for h in cycles] == [7, 8, 9, 12]
