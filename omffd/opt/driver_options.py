@@ -285,6 +285,10 @@ def declare_driver_options(opt):
                      "('ei', polished from infill_polish members of largest EI once "
                      "polish_after is reached, as egobox's points); with the polish and a "
                      "batch of two or more the other criterion gives the second point.")
+    opt.declare("polish_margin", default=1.0, types=float, lower=0.0,
+                desc="One objective, constraint_mode='mean': predicted standard deviations "
+                     "that a polished infill point keeps inside each constraint's interval "
+                     "(0: on the predicted boundary).")
     opt.declare("batch_schedule", default=None, types=list, allow_none=True,
                 check_valid=check_batch_schedule,
                 desc="Batch sizes that change with the infill budget used: a list of pairs "

@@ -31,11 +31,6 @@ from omffd.opt.infill_polish import polish_infill
 __all__ = ["InfillResult", "infill_search"]
 
 _LOG_FLOOR = -1e6
-#: Standard deviations of a predicted constraint ("mean" mode) that a polished point keeps
-#: inside the constraint's interval: a point polished onto the predicted boundary is as
-#: often infeasible as not, one kept a standard deviation inside is feasible with a
-#: probability of about 84 %, and the margin vanishes as the samples close in.
-_POLISH_MARGIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -165,7 +160,7 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
                   failure_radius=0.05, min_distance=1e-3, pop_size=100, n_generations=100,
                   seed=None, initial_population=None, believe=None, believer_std_ratio=0.3,
                   n_polish=0, believer_rule="mean", batch_floor=0.0, search_box=None,
-                  predict_derivatives=None, first_point="mean"):
+                  predict_derivatives=None, first_point="mean", polish_margin=1.0):
     """Find a batch of new sample points by NSGA-II over (predicted objective, EI).
 
     Parameters
@@ -248,6 +243,12 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         the front's, or polished from the `n_polish` members of largest EI, as egobox
         chooses its points). With a polish and a batch of two or more, the other criterion
         gives the second point.
+    polish_margin : float
+        Standard deviations of a predicted constraint (``"mean"`` mode) that a polished
+        point keeps inside the constraint's interval: a point polished onto the predicted
+        boundary is as often infeasible as not, one kept a standard deviation inside is
+        feasible with a probability of about 84 %, and the margin vanishes as the samples
+        close in.
 
     Returns
     -------
@@ -282,9 +283,9 @@ def infill_search(predict, lower, upper, f_min, x_samples, batch_size, con_lower
         front = np.flatnonzero(res.rank == 0)
     order = front[np.argsort(res.f[front, 0], kind="stable")]
     polished, best_lei = polish_infill(
-        _objectives(predict, f_min, *settings, margin=_POLISH_MARGIN), res, order,
+        _objectives(predict, f_min, *settings, margin=polish_margin), res, order,
         initial_population, n_polish, lower, upper, taken_u, min_distance, batch_size, box,
-        _criterion_derivatives(predict_derivatives, f_min, *settings, margin=_POLISH_MARGIN),
+        _criterion_derivatives(predict_derivatives, f_min, *settings, margin=polish_margin),
         first_point)
     first = order if first_point == "mean" else front[np.argsort(res.f[front, 1],
                                                                  kind="stable")]

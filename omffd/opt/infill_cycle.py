@@ -252,7 +252,8 @@ class InfillCycle:
                                      s.cycle, f, feas & ok, s.x, lay.lower, lay.upper)
                                  if opts["trust_region"] else None,
                                  predict_derivatives=_derivatives(sur, sur_c),
-                                 first_point=opts["first_point"], **kwargs)
+                                 first_point=opts["first_point"],
+                                 polish_margin=opts["polish_margin"], **kwargs)
         pareto = s.pareto(lay.con_lower, lay.con_upper, opts["feasibility_tol"])
         seeds = pareto if pareto.size else np.argsort(viol)[:10]
         return pareto_infill_search(predict, lay.lower, lay.upper, s.f[pareto], ref, s.x,

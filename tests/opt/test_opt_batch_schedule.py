@@ -104,3 +104,19 @@ def test_the_driver_takes_the_schedule():
     prob.run_driver()
     cycles = prob.driver.optimization_result.history
     assert [h["n_evaluations"] for h in cycles] == [7, 8, 9, 12]
+
+
+def _constrained(x):
+    """Mean x0 + x1 (least at 0), constraint mean x0 (>= 0.5 feasible), deviations 0.1."""
+    n = x.shape[0]
+    return x[:, 0] + x[:, 1], np.full(n, 0.1), x[:, :1], np.full((n, 1), 0.1)
+
+
+@pytest.mark.parametrize("margin", [0.0, 1.0])
+def test_the_polished_point_keeps_polish_margin_deviations_inside_the_constraint(margin):
+    samples = np.array([[1.0, 1.0], [0.9, 0.9], [1.0, 0.5]])
+    x = infill_search(_constrained, [0.0, 0.0], [1.0, 1.0], 1.5, samples, 1, con_lower=[0.5],
+                      con_upper=[np.inf], pop_size=30, n_generations=20, seed=0, n_polish=5,
+                      polish_margin=margin, initial_population=samples[1:2]).x
+    # the least mean on x0 >= 0.5 + margin * 0.1: x0 on that boundary, x1 on its bound 0
+    np.testing.assert_allclose(x[0], [0.5 + 0.1 * margin, 0.0], atol=1e-6)
