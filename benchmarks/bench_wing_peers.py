@@ -106,7 +106,8 @@ def run_omffd(par, seed, budget, options):
                                                                for h in hist),
             "fit": sum(h.get("fit_time", 0.0) for h in hist),
             "infill": sum(h.get("infill_time", 0.0) for h in hist),
-            "x_best": res.x_model[res.best_index] if res.best_index is not None else None}
+            "x_best": res.x_model[res.best_index] if res.best_index is not None else None,
+            "x": np.c_[res.x_model[:, :-1] / PILOT_REF, res.x_model[:, -1:]]}
 
 
 def _first_design_time(history, wall):
@@ -140,7 +141,7 @@ def run_egobox(par, seed, budget):
     wall = time.perf_counter() - t0
     y = np.asarray(res.y_doe)
     return {"cd": y[:, 0], "cl": CL_MIN - y[:, 1], "wall": wall, "evaluation": spent["eval"],
-            "n_runs": spent["n"]}
+            "n_runs": spent["n"], "x": np.asarray(res.x_doe)}
 
 
 def _driver_options(seed, budget_name="default"):
@@ -312,6 +313,7 @@ def main():
                                 "best_at_cost": at_cost, "n_gradients": n_g, "load": load,
                                 "n": int(len(run["cd"])), "cd": run["cd"].tolist(),
                                 "cl": run["cl"].tolist(),
+                                "x": np.asarray(run["x"]).tolist(),
                                 **{k: run[k] for k in ("fit", "infill", "n_runs", "n_polish")
                                    if k in run}})
             print(f"{label:9s} seed {seed}: best {best[0]:.3f} / {best[1]:.3f} "
