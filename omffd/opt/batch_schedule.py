@@ -1,8 +1,10 @@
 """Batch sizes that change with the infill budget used (the driver's option ``batch_schedule``).
 
-A schedule is a list of pairs ``[fraction, size]``: once ``fraction`` of the infill budget
-(``max_evaluations`` less the initial design) is used, the batches have ``size`` points;
-before the first fraction, ``batch_size``. A batch of one refits the kriging after every
+A schedule is a list of pairs ``[fraction, size]`` or triples ``[fraction, size, first]``:
+once ``fraction`` of the infill budget (``max_evaluations`` less the initial design) is
+used, the batches have ``size`` points, and with ``first`` (``"mean"`` or ``"ei"``) their
+first point is chosen by that criterion (the option ``first_point``); before the first
+fraction, ``batch_size`` and ``first_point``. A batch of one refits the kriging after every
 point (as egobox does), a batch of several evaluates its points at once (in parallel under
 MPI) but chooses them on one fit. The size depends only on the samples so far, so a restarted
 run replays the same batches.
@@ -10,19 +12,19 @@ run replays the same batches.
 
 from omffd._messages import plain
 
-__all__ = ["check_batch_schedule", "scheduled_batch_size"]
+__all__ = ["check_batch_schedule", "scheduled_batch"]
 
 
 def check_batch_schedule(name, value):
-    """Raise unless `value` is None or a valid schedule (pairs, fractions increasing).
+    """Raise unless `value` is None or a valid schedule (fractions increasing).
 
     Parameters
     ----------
     name : str
         The option's name, for the message.
     value : list or None
-        ``[[fraction, size], ...]``: fractions in [0, 1], strictly increasing; sizes
-        integers >= 1.
+        ``[[fraction, size], ...]`` or ``[[fraction, size, first], ...]``: fractions in
+        [0, 1], strictly increasing; sizes integers >= 1; ``first`` ``"mean"`` or ``"ei"``.
 
     Raises
     ------
@@ -31,7 +33,7 @@ def check_batch_schedule(name, value):
 
     Examples
     --------
-    >>> check_batch_schedule("batch_schedule", [[0.0, 1], [0.25, 4]])
+    >>> check_batch_schedule("batch_schedule", [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]])
     >>> check_batch_schedule("batch_schedule", [[0.5, 4], [0.25, 1]])
     Traceback (most recent call last):
     ...
@@ -44,10 +46,13 @@ def check_batch_schedule(name, value):
                          f"{plain(value)}.")
     last = -1.0
     for i, entry in enumerate(value):
-        if not isinstance(entry, (list, tuple)) or len(entry) != 2:
-            raise ValueError(f"Option `{name}`: entry {i} must be a pair [fraction, size], "
-                             f"got {plain(entry)}.")
-        frac, size = entry
+        if not isinstance(entry, (list, tuple)) or len(entry) not in (2, 3):
+            raise ValueError(f"Option `{name}`: entry {i} must be [fraction, size] or "
+                             f"[fraction, size, first], got {plain(entry)}.")
+        frac, size = entry[:2]
+        if len(entry) == 3 and entry[2] not in ("mean", "ei"):
+            raise ValueError(f"Option `{name}`: entry {i} has first point {plain(entry[2])}, "
+                             "not 'mean' or 'ei'.")
         if isinstance(frac, bool) or not isinstance(frac, (int, float)) or not 0 <= frac <= 1:
             raise ValueError(f"Option `{name}`: entry {i} has fraction {plain(frac)}, not a "
                              "number in [0, 1].")
@@ -60,33 +65,38 @@ def check_batch_schedule(name, value):
         last = frac
 
 
-def scheduled_batch_size(schedule, batch_size, n_used, n_budget):
-    """Return the size of the next batch.
+def scheduled_batch(schedule, batch_size, first_point, n_used, n_budget):
+    """Return the size of the next batch and the criterion of its first point.
 
     Parameters
     ----------
-    schedule : list of [float, int] or None
-        The schedule (see :func:`check_batch_schedule`); None: `batch_size`.
+    schedule : list or None
+        The schedule (see :func:`check_batch_schedule`); None: `batch_size`, `first_point`.
     batch_size : int
         The size before the schedule's first fraction.
+    first_point : {"mean", "ei"}
+        The first point's criterion until an entry gives another.
     n_used, n_budget : int
         Infill evaluations used so far and the infill budget.
 
     Returns
     -------
-    int
+    size : int
         The size of the last entry whose fraction of `n_budget` is reached by `n_used`.
+    first : str
+        The criterion of the last such entry that gives one, else `first_point`.
 
     Examples
     --------
-    >>> sched = [[0.0, 1], [0.25, 4]]
-    >>> [scheduled_batch_size(sched, 4, n, 80) for n in (0, 19, 20, 60)]
-    [1, 1, 4, 4]
-    >>> scheduled_batch_size([[0.5, 1]], 4, 39, 80), scheduled_batch_size([[0.5, 1]], 4, 40, 80)
-    (4, 1)
+    >>> sched = [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]]
+    >>> [scheduled_batch(sched, 4, "mean", n, 80) for n in (0, 19, 20, 40)]
+    [(1, 'ei'), (1, 'ei'), (4, 'mean'), (1, 'mean')]
+    >>> scheduled_batch([[0.5, 1]], 4, "ei", 39, 80), scheduled_batch([[0.5, 1]], 4, "ei", 40, 80)
+    ((4, 'ei'), (1, 'ei'))
     """
-    size = batch_size
-    for frac, n in schedule or ():
-        if n_used >= frac * max(n_budget, 1):
-            size = int(n)
-    return size
+    size, first = batch_size, first_point
+    for entry in schedule or ():
+        if n_used >= entry[0] * max(n_budget, 1):
+            size = int(entry[1])
+            first = entry[2] if len(entry) == 3 else first
+    return size, first

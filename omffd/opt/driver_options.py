@@ -295,7 +295,9 @@ def declare_driver_options(opt):
                      "[fraction, size], fractions increasing in [0, 1]; from that fraction "
                      "of the infill budget (max_evaluations less the initial design) on, "
                      "batches of that size (batch_size before the first); e.g. [[0.0, 1], "
-                     "[0.25, 4]]: single points first. None: batch_size throughout.")
+                     "[0.25, 4]]: single points first. A third element 'mean' or 'ei' "
+                     "sets first_point from that fraction on. None: batch_size and "
+                     "first_point throughout.")
     opt.declare("trust_region", default=False, types=bool,
                 desc="One objective: after cycles without a sufficient decrease of the best "
                      "feasible value, search a box around it that widens on success and "

@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from omffd.opt.batch_schedule import scheduled_batch_size
+from omffd.opt.batch_schedule import scheduled_batch
 from omffd.opt.gradient_kriging import GradientKriging
 from omffd.opt.infill import infill_search
 from omffd.opt.pareto_infill import pareto_infill_search
@@ -270,8 +270,10 @@ class InfillCycle:
         used, total = self._infill_used(s)
         return used >= self.options["polish_after"] * total
 
-    def batch_size(self, samples):
-        """Return the size of the next batch: ``batch_size`` or ``batch_schedule``'s.
+    def batch(self, samples):
+        """Return the size of the next batch and its first point's criterion.
+
+        ``batch_size`` and ``first_point``, or ``batch_schedule``'s.
 
         Parameters
         ----------
@@ -280,11 +282,12 @@ class InfillCycle:
 
         Returns
         -------
-        int
+        size : int
+        first_point : {"mean", "ei"}
         """
         opts = self.options
-        return scheduled_batch_size(opts["batch_schedule"], opts["batch_size"],
-                                    *self._infill_used(samples))
+        return scheduled_batch(opts["batch_schedule"], opts["batch_size"], opts["first_point"],
+                               *self._infill_used(samples))
 
     def _believer(self, predict, sur, sur_c):
         """Return ``believe(x_batch) -> predict_b`` (kriging believer), or None ('front')."""

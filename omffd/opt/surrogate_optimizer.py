@@ -292,9 +292,10 @@ class SurrogateOptimizer(SampleOutcome):
             return pts[: self._left()], True
         if lay.n_obj > 1 and self.ref_point is None:
             self.ref_point = s.reference_point(*self._feasible_args())
-        n = self._infill.batch_size(s) if n is None else n
-        if n != opts["batch_size"]:
-            self._infill.options = dict(opts, batch_size=int(n))
+        size, first = self._infill.batch(s)
+        n = size if n is None else n
+        if n != opts["batch_size"] or first != opts["first_point"]:
+            self._infill.options = dict(opts, batch_size=int(n), first_point=first)
         try:
             self.front, self.surrogate = self._infill.run(s, rng, self.ref_point)
         finally:

@@ -35,6 +35,20 @@ def test_batches_follow_the_schedule_of_the_infill_budget():
     assert _run(_optimizer(batch_schedule=[[0.75, 1]])) == [6, 3, 3, 3, 1, 1, 1]
 
 
+def test_a_schedule_entry_sets_the_first_point_from_its_fraction_on(monkeypatch):
+    import omffd.opt.infill_cycle as infill_cycle
+
+    seen = []
+
+    def spy(*args, first_point="mean", **kwargs):
+        seen.append((args[5], first_point))  # batch size, the first point's criterion
+        return infill_search(*args, first_point=first_point, **kwargs)
+
+    monkeypatch.setattr(infill_cycle, "infill_search", spy)
+    _run(_optimizer(batch_schedule=[[0.0, 1, "ei"], [0.25, 3, "mean"], [0.5, 1]]))
+    assert seen == [(1, "ei")] * 3 + [(3, "mean")] + [(1, "mean")] * 6
+
+
 def test_a_resumed_scheduled_run_replays_the_earlier_one():
     options = dict(batch_schedule=[[0.0, 1], [0.5, 3]], first_point="ei", polish_after=0.0)
     full = _optimizer(**options)
@@ -52,7 +66,8 @@ def test_a_resumed_scheduled_run_replays_the_earlier_one():
     ([[0.5, 4], [0.25, 1]], "entry 1 has fraction 0.25, not above the 0.5 before it"),
     ([[0.0, 0]], "entry 0 has size 0, not an integer >= 1"),
     ([[1.5, 2]], "entry 0 has fraction 1.5, not a number in"),
-    ([[0.2]], r"entry 0 must be a pair \[fraction, size\]"),
+    ([[0.2]], r"entry 0 must be \[fraction, size\] or \[fraction, size, first\]"),
+    ([[0.2, 1, "max"]], "entry 0 has first point 'max', not 'mean' or 'ei'"),
 ])
 def test_a_bad_schedule_is_an_error_naming_the_option(schedule, match):
     with pytest.raises(ValueError, match="Option `batch_schedule`: " + match):
