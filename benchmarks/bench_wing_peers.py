@@ -86,7 +86,7 @@ def run_omffd(par, seed, budget, options):
     opts = dict(n_initial=N_DOE, max_evaluations=budget, batch_size=b.batch_size,
                 n_start=b.n_start, infill_pop_size=b.infill_pop_size,
                 infill_generations=b.infill_generations, sobol_samples=0, seed=seed,
-                progress=False)
+                progress=False, **b.coarse_options)
     opts.update(options)
     prob = _problem(par, SurrogateDriver(**opts))
     t0 = time.perf_counter()

@@ -1,10 +1,18 @@
 """Evaluation budgets of the ``omffd wing`` run (Sec. V.C of the seed paper: 81 + 80 + 80)."""
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 from omffd._messages import plain
 
-__all__ = ["WingBudget"]
+__all__ = ["COARSE_OPTIONS", "WingBudget"]
+
+#: Driver options of the coarse level without gradients in the ``default`` and ``paper``
+#: budgets: single points of largest log EI (polished from 20 starts, as egobox's) over the
+#: first quarter of the infill budget, batches of four (the least predicted objective first,
+#: then the kriging believer) to half of it, then single points of least predicted objective
+#: (measured with ``benchmarks/bench_wing_peers.py``, docs/opt.rst).
+COARSE_OPTIONS = {"polish_after": 0.0, "infill_polish": 20,
+                  "batch_schedule": [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]]}
 
 
 @dataclass(frozen=True)
@@ -30,6 +38,10 @@ class WingBudget:
         Base sample of the significance (Sobol) analysis at the end of each level.
     reference_maxiter : int
         Iterations of the SLSQP reference (0 skips it).
+    coarse_options : dict
+        Further driver options of the coarse level when it runs without the model's
+        gradients (:data:`COARSE_OPTIONS` in the ``default`` and ``paper`` budgets; with
+        gradients the level has ``WingStudy``'s gradient options instead).
     fine_surrogate : {"KRG", "KPLS"}
         Kriging model of the fine level (KPLS: 4 partial-least-squares components, far
         cheaper to fit at 17 variables). The predefined budgets use ``KPLS``: the coarse
@@ -55,9 +67,13 @@ class WingBudget:
     sobol_samples: int = 512
     reference_maxiter: int = 200
     fine_surrogate: str = "KRG"
+    coarse_options: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        """Validate the counts."""
+        """Validate the counts and the coarse options."""
+        from omffd.opt.driver_options import optimizer_options
+
+        optimizer_options(**self.coarse_options)  # the error names the option
         if self.fine_surrogate not in ("KRG", "KPLS"):
             raise ValueError(f"budget fine_surrogate must be 'KRG' or 'KPLS', got "
                              f"{plain(self.fine_surrogate)}")
@@ -116,7 +132,8 @@ BUDGETS = {
                         reference_maxiter=4),
     "default": WingBudget("default", n_initial=81, coarse_infill=80, fine_infill=80,
                           batch_size=4, n_start=1, infill_pop_size=60, infill_generations=50,
-                          sobol_samples=256, reference_maxiter=100, fine_surrogate="KPLS"),
+                          sobol_samples=256, reference_maxiter=100, fine_surrogate="KPLS",
+                          coarse_options=COARSE_OPTIONS),
     "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80,
-                        fine_surrogate="KPLS"),
+                        fine_surrogate="KPLS", coarse_options=COARSE_OPTIONS),
 }

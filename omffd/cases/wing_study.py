@@ -199,7 +199,8 @@ class WingStudy:
             infill_pop_size=budget.infill_pop_size,
             infill_generations=budget.infill_generations, sobol_samples=budget.sobol_samples,
             seed=self.seed, gradients=self.gradients,
-            **(GRADIENT_OPTIONS[level] if self.gradients else {}), **options)
+            **(GRADIENT_OPTIONS[level] if self.gradients else
+               budget.coarse_options if level == "coarse" else {}), **options)
         driver.options["progress"] = self.progress
         driver.options["progress_label"] = level
         path, previous = self.folder.new_recorder(level)

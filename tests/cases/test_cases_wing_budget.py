@@ -35,3 +35,28 @@ def test_budget_and_study_errors_write_plain_numbers(tmp_path):
     with pytest.raises(ValueError, match=r"seed must be a non-negative integer, got 3$"):
         WingStudy(tmp_path / "run", "quick", seed=np.int64(3))
     assert not (tmp_path / "run").exists()
+
+
+def test_the_coarse_options_of_the_budgets_are_checked_and_reach_the_coarse_driver(tmp_path):
+    from omffd.cases.wing_budget import COARSE_OPTIONS
+
+    assert BUDGETS["default"].coarse_options == BUDGETS["paper"].coarse_options == COARSE_OPTIONS
+    assert BUDGETS["quick"].coarse_options == {}
+    assert COARSE_OPTIONS["batch_schedule"][0] == [0.0, 1, "ei"]
+    with pytest.raises(ValueError, match="Option `batch_schedule`: entry 0 has size 0"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0,
+                   coarse_options={"batch_schedule": [[0.0, 0]]})
+    with pytest.raises(TypeError, match="Unknown option `batch_plan`"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0,
+                   coarse_options={"batch_plan": 1})
+    pytest.importorskip("openaerostruct")
+    from omffd.cases.wing_study import WingStudy
+
+    mine = WingBudget("mine", n_initial=6, coarse_infill=4, fine_infill=2, n_start=1,
+                      coarse_options={"batch_schedule": [[0.5, 1]], "first_point": "ei"})
+    for gradients, want in ((False, ([[0.5, 1]], "ei")), (True, (None, "mean"))):
+        study = WingStudy(tmp_path / f"run{gradients}", mine, gradients=gradients,
+                          reference=False)
+        coarse, fine = study.build_coarse().driver.options, study.build_fine().driver.options
+        assert (coarse["batch_schedule"], coarse["first_point"]) == want
+        assert (fine["batch_schedule"], fine["first_point"]) == (None, "mean")
