@@ -7,11 +7,11 @@ from omffd._messages import plain
 __all__ = ["COARSE_OPTIONS", "WingBudget"]
 
 #: Driver options of the coarse level without gradients in the ``default`` and ``paper``
-#: budgets: single points of largest log EI (polished from 20 starts, as egobox's) over the
+#: budgets: single points of largest log EI (polished from 40 starts, as egobox's) over the
 #: first quarter of the infill budget, batches of four (the least predicted objective first,
 #: then the kriging believer) to half of it, then single points of least predicted objective
 #: (measured with ``benchmarks/bench_wing_peers.py``, docs/opt.rst).
-COARSE_OPTIONS = {"polish_after": 0.0, "infill_polish": 20,
+COARSE_OPTIONS = {"polish_after": 0.0, "infill_polish": 40,
                   "batch_schedule": [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]]}
 
 
