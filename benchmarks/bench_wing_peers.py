@@ -7,7 +7,10 @@ z of the kink and tip pilots in cm, the angle of attack in degrees, the bounds o
 seed, the best feasible CD after 100 and after 161 evaluations (feasible: ``CL >= 0.5 -
 feasibility``, default 1e-4, egobox's own constraint tolerance) and the wall time, with the
 time spent in the model's evaluations apart. The reference row is SLSQP with the model's
-analytic total derivatives from the baseline trimmed to ``CL = 0.5``.
+analytic total derivatives from the baseline trimmed to ``CL = 0.5``. The ``omffd`` rows
+have the ``default`` wing budget's driver options, its coarse level's ``coarse_options``
+(the batch schedule) included, under ``--options``; ``--json`` also writes every sample's
+design (the pilot displacements in cm, the angle of attack).
 
 ``--hierarchical`` runs the rows of the whole hierarchical run instead, with the seed paper's
 counts: the coarse level (81 LHS + 80 infill) then the fine one (17 variables: the pilots at
