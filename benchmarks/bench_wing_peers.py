@@ -7,7 +7,10 @@ z of the kink and tip pilots in cm, the angle of attack in degrees, the bounds o
 seed, the best feasible CD after 100 and after 161 evaluations (feasible: ``CL >= 0.5 -
 feasibility``, default 1e-4, egobox's own constraint tolerance) and the wall time, with the
 time spent in the model's evaluations apart. The reference row is SLSQP with the model's
-analytic total derivatives from the baseline trimmed to ``CL = 0.5``.
+analytic total derivatives from the baseline trimmed to ``CL = 0.5``. The ``omffd`` rows
+have the ``default`` wing budget's driver options, its coarse level's ``coarse_options``
+(the batch schedule) included, under ``--options``; ``--json`` also writes every sample's
+design (the pilot displacements in cm, the angle of attack).
 
 ``--hierarchical`` runs the rows of the whole hierarchical run instead, with the seed paper's
 counts: the coarse level (81 LHS + 80 infill) then the fine one (17 variables: the pilots at
@@ -93,7 +96,7 @@ def run_omffd(par, seed, budget, options):
     opts = dict(n_initial=N_DOE, max_evaluations=budget, batch_size=b.batch_size,
                 n_start=b.n_start, infill_pop_size=b.infill_pop_size,
                 infill_generations=b.infill_generations, sobol_samples=0, seed=seed,
-                progress=False)
+                progress=False, **b.coarse_options)
     opts.update(options)
     prob = _problem(par, SurrogateDriver(**opts))
     t0 = time.perf_counter()
@@ -113,7 +116,8 @@ def run_omffd(par, seed, budget, options):
                                                                for h in hist),
             "fit": sum(h.get("fit_time", 0.0) for h in hist),
             "infill": sum(h.get("infill_time", 0.0) for h in hist),
-            "x_best": res.x_model[res.best_index] if res.best_index is not None else None}
+            "x_best": res.x_model[res.best_index] if res.best_index is not None else None,
+            "x": np.c_[res.x_model[:, :-1] / PILOT_REF, res.x_model[:, -1:]]}
 
 
 def _first_design_time(history, wall):
@@ -147,7 +151,7 @@ def run_egobox(par, seed, budget):
     wall = time.perf_counter() - t0
     y = np.asarray(res.y_doe)
     return {"cd": y[:, 0], "cl": CL_MIN - y[:, 1], "wall": wall, "evaluation": spent["eval"],
-            "n_runs": spent["n"]}
+            "n_runs": spent["n"], "x": np.asarray(res.x_doe)}
 
 
 def _driver_options(seed, budget_name="default"):
@@ -352,6 +356,7 @@ def main():
                                 "best_at_cost": at_cost, "n_gradients": n_g, "load": load,
                                 "n": int(len(run["cd"])), "cd": run["cd"].tolist(),
                                 "cl": run["cl"].tolist(),
+                                "x": np.asarray(run["x"]).tolist(),
                                 **{k: run[k] for k in ("fit", "infill", "n_runs", "n_polish")
                                    if k in run}})
             print(f"{label:9s} seed {seed}: best {best[0]:.3f} / {best[1]:.3f} "
