@@ -13,7 +13,8 @@ have the ``default`` wing budget's driver options, its coarse level's ``coarse_o
 design (the pilot displacements in cm, the angle of attack).
 
 ``--hierarchical`` runs the rows of the whole hierarchical run instead, with the seed paper's
-counts: the coarse level (81 LHS + 80 infill) then the fine one (17 variables: the pilots at
+counts: the coarse level (81 LHS + 80 infill; without gradients with the ``default``
+budget's coarse options, as ``omffd wing``) then the fine one (17 variables: the pilots at
 60 % and 80 % of the semispan added; the 161 coarse samples mapped into it, not re-evaluated,
 then 80 infill points), with and without the model's gradients (option ``gradients``: each
 evaluated sample gets its total derivatives, the mapped coarse samples their fine-space ones,
@@ -215,8 +216,11 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
     common = {**_driver_options(seed), "gradients": gradients,
               "gek_max_gradients": gek_max_gradients}
     fine_common = {**common, **(options or {}), **(fine_options or {})}
+    budget = WingBudget.named("default")
+    # the coarse level as omffd wing runs it: the budget's coarse options without gradients
+    common.update({} if gradients else budget.coarse_options)
     common.update(options or {})
-    fine_surrogate = WingBudget.named("default").fine_surrogate
+    fine_surrogate = budget.fine_surrogate
 
     def build_coarse():
         return _problem(coarse, SurrogateDriver(n_initial=N_DOE, max_evaluations=2 * N_DOE - 1,
