@@ -10,9 +10,12 @@ MPI) but chooses them on one fit. The size depends only on the samples so far, s
 run replays the same batches.
 """
 
+import math
+from numbers import Integral, Real
+
 from omffd._messages import plain
 
-__all__ = ["check_batch_schedule", "scheduled_batch"]
+__all__ = ["check_batch_schedule", "fraction_reached", "scheduled_batch"]
 
 
 def check_batch_schedule(name, value):
@@ -53,16 +56,32 @@ def check_batch_schedule(name, value):
         if len(entry) == 3 and entry[2] not in ("mean", "ei"):
             raise ValueError(f"Option `{name}`: entry {i} has first point {plain(entry[2])}, "
                              "not 'mean' or 'ei'.")
-        if isinstance(frac, bool) or not isinstance(frac, (int, float)) or not 0 <= frac <= 1:
+        if isinstance(frac, bool) or not isinstance(frac, Real) or not 0 <= frac <= 1:
             raise ValueError(f"Option `{name}`: entry {i} has fraction {plain(frac)}, not a "
                              "number in [0, 1].")
         if frac <= last:
             raise ValueError(f"Option `{name}`: entry {i} has fraction {plain(frac)}, not "
                              f"above the {plain(last)} before it.")
-        if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+        if isinstance(size, bool) or not isinstance(size, Integral) or size < 1:
             raise ValueError(f"Option `{name}`: entry {i} has size {plain(size)}, not an "
                              "integer >= 1.")
         last = frac
+
+
+def fraction_reached(n_used, fraction, n_budget):
+    """Whether `n_used` evaluations reach `fraction` of `n_budget` (at least 1).
+
+    The threshold is the whole number ``ceil(fraction * n_budget)``, so that rounding does not
+    move it by one evaluation (``0.07 * 100`` is ``7.000000000000001`` in floating point).
+
+    Examples
+    --------
+    >>> fraction_reached(7, 0.07, 100), fraction_reached(6, 0.07, 100)
+    (True, False)
+    >>> fraction_reached(10, 0.5, 19), fraction_reached(9, 0.5, 19)
+    (True, False)
+    """
+    return n_used >= math.ceil(fraction * max(n_budget, 1) - 1e-9)
 
 
 def scheduled_batch(schedule, batch_size, first_point, n_used, n_budget):
@@ -96,7 +115,7 @@ def scheduled_batch(schedule, batch_size, first_point, n_used, n_budget):
     """
     size, first = batch_size, first_point
     for entry in schedule or ():
-        if n_used >= entry[0] * max(n_budget, 1):
+        if fraction_reached(n_used, entry[0], n_budget):
             size = int(entry[1])
             first = entry[2] if len(entry) == 3 else first
     return size, first

@@ -289,7 +289,7 @@ def declare_driver_options(opt):
                 desc="One objective, constraint_mode='mean': predicted standard deviations "
                      "that a polished infill point keeps inside each constraint's interval "
                      "(0: on the predicted boundary).")
-    opt.declare("batch_schedule", default=None, types=list, allow_none=True,
+    opt.declare("batch_schedule", default=None, types=(list, tuple), allow_none=True,
                 check_valid=check_batch_schedule,
                 desc="Batch sizes that change with the infill budget used: a list of pairs "
                      "[fraction, size], fractions increasing in [0, 1]; from that fraction "

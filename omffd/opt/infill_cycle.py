@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 
-from omffd.opt.batch_schedule import scheduled_batch
+from omffd.opt.batch_schedule import fraction_reached, scheduled_batch
 from omffd.opt.gradient_kriging import GradientKriging
 from omffd.opt.infill import infill_search
 from omffd.opt.pareto_infill import pareto_infill_search
@@ -268,7 +268,7 @@ class InfillCycle:
     def _polish(self, s):
         """Whether the infill budget used has reached ``polish_after`` (see the option)."""
         used, total = self._infill_used(s)
-        return used >= self.options["polish_after"] * total
+        return fraction_reached(used, self.options["polish_after"], total)
 
     def batch(self, samples):
         """Return the size of the next batch and its first point's criterion.

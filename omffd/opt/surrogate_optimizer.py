@@ -286,14 +286,13 @@ class SurrogateOptimizer(SampleOutcome):
             return None, False
         self.cycle += 1
         rng = np.random.default_rng([self.seed, len(s)])
-        if s.success.sum() < 3:
-            pts = lay.lower + rng.random((opts["batch_size"], lay.n_var)) * (
-                lay.upper - lay.lower)
+        size, first = self._infill.batch(s)
+        n = size if n is None else n
+        if s.success.sum() < 3:  # too few to fit: random points, as many as a batch
+            pts = lay.lower + rng.random((n, lay.n_var)) * (lay.upper - lay.lower)
             return pts[: self._left()], True
         if lay.n_obj > 1 and self.ref_point is None:
             self.ref_point = s.reference_point(*self._feasible_args())
-        size, first = self._infill.batch(s)
-        n = size if n is None else n
         if n != opts["batch_size"] or first != opts["first_point"]:
             self._infill.options = dict(opts, batch_size=int(n), first_point=first)
         try:

@@ -4,6 +4,7 @@ import numpy as np
 import openmdao.api as om
 import pytest
 
+from omffd.opt.batch_schedule import scheduled_batch
 from omffd.opt.driver_options import optimizer_options
 from omffd.opt.infill import infill_search
 from omffd.opt.surrogate_driver import SurrogateDriver
@@ -33,6 +34,23 @@ def test_batches_follow_the_schedule_of_the_infill_budget():
     assert sizes == [6] + [1] * 6 + [3, 3]
     # before the first fraction: batch_size
     assert _run(_optimizer(batch_schedule=[[0.75, 1]])) == [6, 3, 3, 3, 1, 1, 1]
+
+
+def test_a_fraction_switches_at_its_whole_evaluation_despite_rounding():
+    # 0.07 * 100 is 7.000000000000001 and 0.55 * 100 is 55.00000000000001 in floating point
+    assert scheduled_batch([[0.07, 1]], 4, "mean", 7, 100) == (1, "mean")
+    assert scheduled_batch([[0.07, 1]], 4, "mean", 6, 100) == (4, "mean")
+    assert scheduled_batch([[0.55, 1, "ei"]], 4, "mean", 55, 100) == (1, "ei")
+    # schedule sizes may be NumPy integers, schedules tuples
+    optimizer_options(batch_schedule=((0.0, np.int64(2)), (np.float64(0.5), 1)))
+
+
+def test_the_random_points_of_a_run_with_too_few_successes_follow_the_schedule():
+    # two of the three initial samples fail: no kriging yet, the next points are random
+    opt = _optimizer(n_initial=3, batch_schedule=[[0.0, 1]])
+    X = opt.ask()
+    opt.tell(X, np.sum((X - 0.3) ** 2, axis=1), ok=[True, False, False])
+    assert opt.ask().shape == (1, 2)
 
 
 def test_a_schedule_entry_sets_the_first_point_from_its_fraction_on(monkeypatch):
