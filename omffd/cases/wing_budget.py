@@ -1,6 +1,7 @@
 """Evaluation budgets of the ``omffd wing`` run (Sec. V.C of the seed paper: 81 + 80 + 80)."""
 
-from dataclasses import asdict, dataclass, field
+import copy
+from dataclasses import asdict, dataclass, field, replace
 
 from omffd._messages import plain
 
@@ -8,9 +9,10 @@ __all__ = ["COARSE_OPTIONS", "WingBudget"]
 
 #: Driver options of the coarse level without gradients in the ``default`` and ``paper``
 #: budgets: single points of largest log EI (polished from 40 starts, as egobox's) over the
-#: first quarter of the infill budget, batches of four (the least predicted objective first,
-#: then the kriging believer) to half of it, then single points of least predicted objective
-#: (measured with ``benchmarks/bench_wing_peers.py``, docs/opt.rst).
+#: first quarter of the infill budget, batches of four (the least predicted objective and the
+#: largest log EI, both polished, then two kriging-believer points) to half of it, then single
+#: points of least predicted objective, polished (measured with
+#: ``benchmarks/bench_wing_peers.py``, docs/opt.rst; ``omffd wing`` in docs/wing.rst).
 COARSE_OPTIONS = {"polish_after": 0.0, "infill_polish": 40,
                   "batch_schedule": [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]]}
 
@@ -67,13 +69,17 @@ class WingBudget:
     sobol_samples: int = 512
     reference_maxiter: int = 200
     fine_surrogate: str = "KRG"
-    coarse_options: dict = field(default_factory=dict)
+    coarse_options: dict = field(default_factory=dict, hash=False)
 
     def __post_init__(self):
-        """Validate the counts and the coarse options."""
+        """Validate the counts and the coarse options (kept as a copy of their own)."""
         from omffd.opt.driver_options import optimizer_options
 
+        if not isinstance(self.coarse_options, dict):
+            raise ValueError(f"budget coarse_options must be a dict of driver options, got "
+                             f"{plain(self.coarse_options)}")
         optimizer_options(**self.coarse_options)  # the error names the option
+        object.__setattr__(self, "coarse_options", copy.deepcopy(self.coarse_options))
         if self.fine_surrogate not in ("KRG", "KPLS"):
             raise ValueError(f"budget fine_surrogate must be 'KRG' or 'KPLS', got "
                              f"{plain(self.fine_surrogate)}")
@@ -105,10 +111,12 @@ class WingBudget:
         Returns
         -------
         WingBudget
+            A copy: changing its ``coarse_options`` changes neither the predefined budget
+            nor :data:`COARSE_OPTIONS`.
         """
         if name not in BUDGETS:
             raise ValueError(f"budget must be one of {sorted(BUDGETS)}, got {name!r}")
-        return BUDGETS[name]
+        return replace(BUDGETS[name])
 
     @property
     def coarse_evaluations(self):

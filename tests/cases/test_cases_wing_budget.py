@@ -40,9 +40,16 @@ def test_budget_and_study_errors_write_plain_numbers(tmp_path):
 def test_the_coarse_options_of_the_budgets_are_checked_and_reach_the_coarse_driver(tmp_path):
     from omffd.cases.wing_budget import COARSE_OPTIONS
 
-    assert BUDGETS["default"].coarse_options == BUDGETS["paper"].coarse_options == COARSE_OPTIONS
-    assert BUDGETS["quick"].coarse_options == {}
-    assert COARSE_OPTIONS["batch_schedule"][0] == [0.0, 1, "ei"]
+    # a budget's options are its own copy: changing them changes no other budget
+    mine = WingBudget.named("default")
+    mine.coarse_options["batch_schedule"][0][1] = 7
+    assert WingBudget.named("paper").coarse_options["batch_schedule"][0][1] == 1
+    assert WingBudget.named("default").coarse_options["batch_schedule"][0][1] == 1
+    assert COARSE_OPTIONS["batch_schedule"][0][1] == 1
+    assert hash(mine) == hash(WingBudget.named("default"))  # hashable, as before the options
+    with pytest.raises(ValueError, match=r"budget coarse_options must be a dict of driver "
+                                         r"options, got \[1\]"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, coarse_options=[1])
     with pytest.raises(ValueError, match="Option `batch_schedule`: entry 0 has size 0"):
         WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0,
                    coarse_options={"batch_schedule": [[0.0, 0]]})
