@@ -20,6 +20,7 @@ design around the best mapped sample along those directions
 """
 
 import logging
+import warnings
 
 import numpy as np
 
@@ -224,7 +225,8 @@ class HierarchicalOptimization:
                 raise TypeError(f"`levels[{i}]` must be a (build, mapping) tuple or a "
                                 "callable refine(previous_result).")
         if new_direction_step is not None and not (
-                isinstance(new_direction_step, (float, int)) and 0.0 < new_direction_step <= 1.0):
+                isinstance(new_direction_step, (float, int)) and not isinstance(
+                    new_direction_step, bool) and 0.0 < new_direction_step <= 1.0):
             raise ValueError("`new_direction_step` must be a number in (0, 1] or None, got "
                              f"{plain(new_direction_step)}.")
         if new_direction_sides not in (1, 2):
@@ -260,7 +262,11 @@ class HierarchicalOptimization:
             prob.setup()
         if prior is not None:
             driver.options["prior_samples"] = prior
-            if self.new_direction_step is not None and best is not None:
+            if self.new_direction_step is not None and best is None:
+                warnings.warn("`new_direction_step`: the previous level has no feasible "
+                              "sample to centre the axial design on; the level starts "
+                              "without it.", stacklevel=3)
+            elif self.new_direction_step is not None:
                 prob.final_setup()
                 driver.options["initial_cases"] = self._new_direction_cases(
                     driver, prior, best, n_coarse)
@@ -286,8 +292,14 @@ class HierarchicalOptimization:
         HierarchicalResult
             The result of each level and the joined history.
         """
+        from omffd.opt.result import SurrogateResult
+
         results = list(given)
         n_given = len(results)
+        for i, res in enumerate(results):
+            if not isinstance(res, SurrogateResult):
+                raise TypeError(f"`given[{i}]` must be a SurrogateResult, got "
+                                f"{type(res).__name__}.")
         if n_given > len(self.levels):
             raise ValueError(f"`given` holds {n_given} results for {len(self.levels)} levels.")
         for i, lev in enumerate(self.levels):

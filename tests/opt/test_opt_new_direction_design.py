@@ -140,26 +140,27 @@ def test_fine_level_starts_with_the_axial_design_counted_in_its_budget(two_level
 def test_the_axial_design_lets_the_fine_level_fit_the_added_knots():
     """3 then 7 knots (4 new directions), 16 fine evaluations of which 8 axial points.
 
-    Without the design the fine level's misfit stays above 0.05 (0.077 measured), with it
-    below 0.02 (0.0064 measured): 8 of the 16 evaluations on the new knots are worth more
-    than 16 infill points whose kriging knows nothing along them.
+    On each of three seeds the fine level ends lower with the design than without it
+    (measured on 25 December 2026: 0.0102, 0.0048, 0.0040 against 0.0509, 0.0109, 0.0064),
+    and below 0.02 with it: 8 of the 16 evaluations on the new knots are worth more than 16
+    infill points whose kriging knows nothing along them.
     """
     fine = np.linspace(0.0, 1.0, 7)
 
     def mapping(x):
         return np.array([np.interp(fine, COARSE, xi) for xi in x])
 
-    def run(step):
+    def run(step, seed):
         return HierarchicalOptimization([
-            _builder(COARSE, n_initial=12, max_evaluations=24, batch_size=4),
-            (_builder(fine, max_evaluations=16, batch_size=4), mapping),
+            _builder(COARSE, n_initial=12, max_evaluations=24, batch_size=4, seed=seed),
+            (_builder(fine, max_evaluations=16, batch_size=4, seed=seed), mapping),
         ], new_direction_step=step).run()
 
-    with_design, without = run(0.1), run(None)
-    assert with_design.levels[0].best_f == without.levels[0].best_f > 0.2
-    assert with_design.levels[1].n_evaluations == 16 == without.levels[1].n_evaluations
-    assert with_design.levels[1].best_f < 0.02
-    assert without.levels[1].best_f > 0.05
+    for seed in (0, 1, 2):
+        with_design, without = run(0.1, seed), run(None, seed)
+        assert with_design.levels[0].best_f == without.levels[0].best_f > 0.2
+        assert with_design.levels[1].n_evaluations == 16 == without.levels[1].n_evaluations
+        assert with_design.levels[1].best_f < min(0.02, without.levels[1].best_f)
 
 
 def test_given_results_are_not_run_again(tmp_path, two_levels):
@@ -177,11 +178,14 @@ def test_given_results_are_not_run_again(tmp_path, two_levels):
     np.testing.assert_array_equal(again.levels[1].f, full.levels[1].f)
     with pytest.raises(ValueError, match="`given` holds 3 results for 2 levels"):
         _run(0.1, 8, given=(full.levels[0],) * 3)
+    with pytest.raises(TypeError, match=r"`given\[0\]` must be a SurrogateResult, got dict"):
+        _run(0.1, 8, given=({"x": 1},))
 
 
 @pytest.mark.parametrize("kwargs, match", [
     (dict(new_direction_step=0.0), "`new_direction_step` must be a number in \\(0, 1\\]"),
     (dict(new_direction_step="a"), "`new_direction_step` must be a number"),
+    (dict(new_direction_step=True), "`new_direction_step` must be a number in"),
     (dict(new_direction_sides=0), "`new_direction_sides` must be 1 or 2, got 0"),
 ])
 def test_hierarchical_rejects_bad_new_direction_options(kwargs, match):
