@@ -51,12 +51,14 @@ import io
 import json
 import logging
 import os
+import pathlib
 import pickle
 import time
 
 import numpy as np
 import openmdao.api as om
 
+import omffd
 from omffd.aero.wing_geometry import WingGeometry
 from omffd.aero.wing_model import WingModel
 from omffd.aero.wing_parameterization import ALPHA_BOUNDS, WingParameterization
@@ -191,11 +193,19 @@ def _costs(res, prior_gradients=0):
 
 
 def _cached_coarse(cache, seed, options):
-    """Path of the kept coarse result of a seed and the coarse level's options (or None)."""
+    """Path of the kept coarse result of a seed, the coarse level's options and the code.
+
+    The key holds a digest of omffd's source files, so that a result of other code is not
+    read back (None without `cache`).
+    """
     if cache is None:
         return None
     os.makedirs(cache, exist_ok=True)
-    key = hashlib.sha256(json.dumps(options, sort_keys=True, default=str).encode()).hexdigest()
+    digest = hashlib.sha256(json.dumps(options, sort_keys=True, default=str).encode())
+    package = pathlib.Path(omffd.__file__).parent
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.read_bytes())
+    key = digest.hexdigest()
     return os.path.join(cache, f"coarse_seed{seed}_{key[:12]}.pkl")
 
 
