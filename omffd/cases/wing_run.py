@@ -34,12 +34,14 @@ DLR-F4's lattice that leaves the 60 % and 80 % pilots; the choice, every candida
 why each skipped one was skipped go to fine_pilots.md).
 
 Budgets (coarse LHS + coarse infill + fine infill evaluations; SLSQP iterations) and times
-measured on a shared two-core machine (load average in brackets), 24 December 2026:
+measured on a shared two-core machine (load average in brackets), 24-25 December 2026:
   quick    12 +  4 +  4, SLSQP   4  what the test suite runs: 13-14 s with --no-reference
                                     (1.5-1.7)
   default  81 + 80 + 80, SLSQP 100  the paper's counts, lighter kriging and infill searches:
-                                    329 s (the defaults; 1-2); earlier versions:
-                                    694 s, 701 s (--wave-drag oas; 1-2),
+                                    386 s (the defaults, 25 December; 2-3);
+                                    earlier versions: 329 s (batches of four
+                                    throughout; 1-2), 694 s, 701 s (--wave-drag
+                                    oas; 1-2),
                                     with --no-reference 640-1005 s
                                     (seeds 0-2, human or adaptive fine level; 1.2-4.0),
                                     71-146 s with --constraints paper (1.0-4.0)
