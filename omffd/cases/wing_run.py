@@ -46,8 +46,9 @@ measured on a shared two-core machine (load average in brackets), 24-25 December
                                     (seeds 0-2, human or adaptive fine level; 1.2-4.0),
                                     71-146 s with --constraints paper (1.0-4.0)
   paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: its two levels
-                                    95 s with --constraints paper (1.0; measured by
+                                    103 s with --constraints paper (1.0; measured by
                                     benchmarks/bench_wing_budget.py); earlier versions:
+                                    95 s (batches of four throughout),
                                     1919 s (the defaults), 1738 s (--wave-drag oas) (1-3)
 Earlier versions of the same day, two to six runs beside each other (load 6-21), took
 563-1723 s with the default budget and 2341-2498 s with the paper budget.
