@@ -226,3 +226,28 @@ def test_a_restarted_fine_level_replays_the_axial_design_without_running_the_mod
     np.testing.assert_array_equal(b.f, a.f)
     assert np.sum(a.source == "evaluated") == 8 and np.sum(b.source == "evaluated") == 0
     assert np.sum(b.source == "restart") == 8
+
+
+def _infeasible_builder(knots, **options):
+    """The misfit of `knots` under a constraint no design meets (x[0] <= -2 in [-1.5, 1.5])."""
+    def build():
+        prob = _builder(knots, **options)()
+        prob.model.add_subsystem("g", om.ExecComp("g = x[0]", x=np.zeros(len(knots))),
+                                 promotes=["*"])
+        prob.model.add_constraint("g", upper=-2.0)
+        return prob
+
+    return build
+
+
+def test_without_a_feasible_coarse_sample_the_fine_level_starts_without_the_design():
+    hier = HierarchicalOptimization([
+        _infeasible_builder(COARSE, n_initial=6, max_evaluations=6),
+        (_infeasible_builder(FINE, max_evaluations=4, batch_size=4), _mapping),
+    ], new_direction_step=0.1)
+    with pytest.warns(UserWarning, match="no feasible sample to centre the axial design on"):
+        res = hier.run()
+    assert res.levels[0].best_index is None
+    fine = res.levels[1]
+    assert np.sum(fine.source == "evaluated") == 4
+    assert not np.any(fine.cycle[fine.source == "evaluated"] == 0)  # no axial cycle-0 points
