@@ -301,7 +301,7 @@ def run_slsqp(par):
             "wall": wall, "n_runs": int(r.model_evals), "n_gradients": int(r.deriv_evals)}
 
 
-def main():
+def _parser():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--budget", type=int, default=161)
@@ -337,7 +337,11 @@ def main():
                                                           "slsqp"],
                         choices=["omffd", "omffd-gradients", "egobox", "slsqp"],
                         help="the rows of --hierarchical")
-    args = parser.parse_args()
+    return parser
+
+
+def main():
+    args = _parser().parse_args()
     logging.getLogger("omffd").setLevel(logging.WARNING)
     if args.verbose:
         logging.basicConfig(format="%(asctime)s %(message)s")
@@ -345,6 +349,11 @@ def main():
     par = WingParameterization.coarse(WingGeometry.dlr_f4())
     if args.hierarchical:
         return main_hierarchical(par, args)
+    return main_coarse(par, args)
+
+
+def main_coarse(par, args):
+    """Run and print the coarse rows."""
     at = [100, args.budget]
     load0 = os.getloadavg()
     rows, out = [], {"load_average_start": load0, "budget": args.budget, "runs": []}
@@ -379,6 +388,11 @@ def main():
                   f"{run['wall']:.0f} s ({run['evaluation']:.0f} s evaluating, "
                   f"{len(run['cd'])} samples + {n_g} gradients, {run['n_runs']} model runs, "
                   f"{run.get('n_polish', 0)} polish samples; load {load:.1f})", flush=True)
+    _print_coarse(rows, out, at, load0, ref, args)
+
+
+def _print_coarse(rows, out, at, load0, ref, args):
+    """Print the coarse table and write the JSON."""
     out["load_average_end"] = os.getloadavg()
     print(f"\nload average at start {load0[0]:.1f}, at end {out['load_average_end'][0]:.1f}")
     print(f"| method | seed | best feasible CD after {at[0]} / {at[1]} evaluations, CL >= 0.5 - "
@@ -407,6 +421,8 @@ def main():
     if args.json:
         with open(args.json, "w") as f:
             json.dump(out, f, indent=1)
+
+
 
 
 def main_hierarchical(par, args):

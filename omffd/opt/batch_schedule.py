@@ -74,6 +74,20 @@ def fraction_reached(n_used, fraction, n_budget):
     The threshold is the whole number ``ceil(fraction * n_budget)``, so that rounding does not
     move it by one evaluation (``0.07 * 100`` is ``7.000000000000001`` in floating point).
 
+    Parameters
+    ----------
+    n_used : int
+        Infill evaluations used so far.
+    fraction : float
+        Fraction of the infill budget, in [0, 1].
+    n_budget : int
+        The infill budget (taken as at least 1).
+
+    Returns
+    -------
+    bool
+        Whether ``n_used >= ceil(fraction * n_budget)``.
+
     Examples
     --------
     >>> fraction_reached(7, 0.07, 100), fraction_reached(6, 0.07, 100)
