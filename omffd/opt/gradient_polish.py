@@ -40,6 +40,39 @@ class _Stop(Exception):
     """Raised in the worker thread's callbacks to end SLSQP."""
 
 
+
+def polish_box(lower, upper, f_scale):
+    """Check the bounds and the objective scale of a polish (this one's and the trust region's).
+
+    Parameters
+    ----------
+    lower, upper : (n_var,) array_like
+        Bounds of the design variables.
+    f_scale : float
+        Scale of the objective.
+
+    Returns
+    -------
+    lower, upper, span : (n_var,) ndarray
+        The bounds as float arrays and ``upper - lower``.
+
+    Raises
+    ------
+    ValueError
+        Naming `lower` and `upper` unless every lower bound is below its upper one, naming
+        `f_scale` unless it is a positive number.
+    """
+    lower = np.asarray(lower, dtype=float).reshape(-1)
+    upper = np.asarray(upper, dtype=float).reshape(-1)
+    span = upper - lower
+    if not np.all(span > 0):
+        raise ValueError(f"`lower` must be below `upper`, got {plain(lower)} and "
+                         f"{plain(upper)}.")
+    if not (np.isfinite(f_scale) and f_scale > 0):
+        raise ValueError(f"`f_scale` must be a positive number, got {plain(f_scale)}.")
+    return lower, upper, span
+
+
 class GradientPolish:
     """SLSQP on the true model from one start, fed by :meth:`request` and :meth:`answer`.
 
@@ -91,16 +124,9 @@ class GradientPolish:
 
     def __init__(self, x0, start, lower, upper, con_lower=(), con_upper=(), f_scale=1.0,
                  max_iter=1000, feasibility_tol=1e-9, step_tol=0.0):
-        self.lower = np.asarray(lower, dtype=float).reshape(-1)
-        self.upper = np.asarray(upper, dtype=float).reshape(-1)
-        self._span = self.upper - self.lower
-        if not np.all(self._span > 0):
-            raise ValueError(f"`lower` must be below `upper`, got {plain(self.lower)} and "
-                             f"{plain(self.upper)}.")
+        self.lower, self.upper, self._span = polish_box(lower, upper, f_scale)
         self.con_lower = np.asarray(con_lower, dtype=float).reshape(-1)
         self.con_upper = np.asarray(con_upper, dtype=float).reshape(-1)
-        if not (np.isfinite(f_scale) and f_scale > 0):
-            raise ValueError(f"`f_scale` must be a positive number, got {plain(f_scale)}.")
         x0 = np.asarray(x0, dtype=float).reshape(self.lower.size)
         self.feasibility_tol, self.step_tol = float(feasibility_tol), float(step_tol)
         self.f_scale, self.f0 = float(f_scale), float(start[0])

@@ -26,6 +26,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from omffd._messages import plain
+from omffd.opt.gradient_polish import polish_box
 from omffd.opt.kriging_gradients import KrigingGradients
 
 __all__ = ["KrigingTrustPolish"]
@@ -87,14 +88,7 @@ class KrigingTrustPolish:
 
     def __init__(self, x0, f0, c0, fit, lower, upper, con_lower=(), con_upper=(), f_scale=1.0,
                  delta0=0.1, delta_min=1e-6, feasibility_tol=1e-6):
-        self.lower = np.asarray(lower, dtype=float).reshape(-1)
-        self.upper = np.asarray(upper, dtype=float).reshape(-1)
-        self._span = self.upper - self.lower
-        if not np.all(self._span > 0):
-            raise ValueError(f"`lower` must be below `upper`, got {plain(self.lower)} and "
-                             f"{plain(self.upper)}.")
-        if not (np.isfinite(f_scale) and f_scale > 0):
-            raise ValueError(f"`f_scale` must be a positive number, got {plain(f_scale)}.")
+        self.lower, self.upper, self._span = polish_box(lower, upper, f_scale)
         if not 0 < delta_min <= delta0:
             raise ValueError(f"`delta_min` must lie in (0, delta0], got {plain(delta_min)} "
                              f"and delta0={plain(delta0)}.")
