@@ -1,7 +1,7 @@
 """Evaluation budgets of the ``omffd wing`` run (Sec. V.C of the seed paper: 81 + 80 + 80)."""
 
 import copy
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 
 from omffd._messages import plain
 
@@ -116,7 +116,7 @@ class WingBudget:
         """
         if name not in BUDGETS:
             raise ValueError(f"budget must be one of {sorted(BUDGETS)}, got {name!r}")
-        return replace(BUDGETS[name])
+        return copy.deepcopy(BUDGETS[name])
 
     @property
     def coarse_evaluations(self):
