@@ -16,7 +16,8 @@ design (the pilot displacements in cm, the angle of attack).
 counts: the coarse level (81 LHS + 80 infill; without gradients with the ``default``
 budget's coarse options, as ``omffd wing``) then the fine one (17 variables: the pilots at
 60 % and 80 % of the semispan added; the 161 coarse samples mapped into it, not re-evaluated,
-then 80 infill points), with and without the model's gradients (option ``gradients``: each
+then 80 evaluations; without gradients the budget's fine options and axial design, as
+``omffd wing``), with and without the model's gradients (option ``gradients``: each
 evaluated sample gets its total derivatives, the mapped coarse samples their fine-space ones,
 and the levels fit gradient-enhanced kriging); egobox's Egor on the flat 17-variable fine
 problem with the same 241 evaluations (81 LHS + 160 iterations); SLSQP with the analytic totals
@@ -28,9 +29,11 @@ The rows give the best feasible CD per function evaluation and, where the driver
 gradients, per function + gradient cost; ``--options`` (a JSON dict of driver options, e.g.
 ``'{"gradients": true, "gek_max_gradients": 40, "gradient_polish": 0.25}'``) sets the
 driver of the ``omffd`` rows, and with ``--hierarchical`` both levels of the ``omffd`` and
-``omffd-gradients`` rows (``--fine-options`` the fine level's on top); ``--label`` names
-those rows. With ``--hierarchical``, ``--new-direction-step`` starts the fine level with an
-axial design along its new directions (``HierarchicalOptimization``'s option), and
+``omffd-gradients`` rows (``--fine-options`` the fine level's on top of the budget's
+``fine_options``); ``--label`` names those rows. With ``--hierarchical``,
+``--new-direction-step`` sets the step of the axial design the fine level starts with along
+its new directions (``HierarchicalOptimization``'s option; default the budget's, 0.1, in the
+rows without gradients; 0: none), and
 ``--coarse-cache DIR`` keeps each seed's coarse result (a pickle per seed and coarse options)
 and reads it back instead of running the coarse level again, so that fine-level variants
 start from the same 161 samples (the row's wall time is then the fine level's).
@@ -214,19 +217,25 @@ def run_hierarchical(coarse, seed, gradients, n_fine=80, gek_max_gradients=None,
                      coarse_cache=None):
     """The coarse and the fine level (81 + 80, then 80), with or without gradients.
 
-    `options` are further driver options of both levels (e.g. ``gradient_polish``),
-    `fine_options` those of the fine level on top of them; `new_direction_step` and
-    `new_direction_sides` those of :class:`HierarchicalOptimization`. With `coarse_cache` (a
-    directory) the coarse level's result is kept there (a pickle per seed and coarse options)
-    and read back instead of running the coarse level again: the coarse level is the same
-    for every fine-level variant.
+    Without gradients both levels have the ``default`` budget's options, as ``omffd wing``
+    (its ``coarse_options``, ``fine_options`` and ``new_direction_step``). `options` are
+    further driver options of both levels (e.g. ``gradient_polish``), `fine_options` those of
+    the fine level on top of them; `new_direction_step` (None: the budget's without
+    gradients, none with them; 0: none) and `new_direction_sides` those of
+    :class:`HierarchicalOptimization`. With `coarse_cache` (a directory) the coarse level's
+    result is kept there (a pickle per seed and coarse options) and read back instead of
+    running the coarse level again: the coarse level is the same for every fine-level variant.
     """
     fine0, fine_map = coarse.refine(FINE_STATIONS)
     mapping = _memoized(fine_map)
+    budget = WingBudget.named("default")
     common = {**_driver_options(seed), "gradients": gradients,
               "gek_max_gradients": gek_max_gradients}
-    fine_common = {**common, **(options or {}), **(fine_options or {})}
-    budget = WingBudget.named("default")
+    fine_common = {**common, **({} if gradients else budget.fine_options), **(options or {}),
+                   **(fine_options or {})}
+    if new_direction_step is None:
+        new_direction_step = None if gradients else budget.new_direction_step
+    new_direction_step = new_direction_step or None
     # the coarse level as omffd wing runs it: the budget's coarse options without gradients
     common.update({} if gradients else budget.coarse_options)
     common.update(options or {})
@@ -327,7 +336,8 @@ def _parser():
                         help="with --hierarchical: HierarchicalOptimization's "
                              "new_direction_step (an axial design along the fine level's new "
                              "directions, this fraction of each range from the best mapped "
-                             "sample)")
+                             "sample); default the budget's (0.1) without gradients, none "
+                             "with them; 0: none")
     parser.add_argument("--new-direction-sides", type=int, default=2, choices=[1, 2])
     parser.add_argument("--coarse-cache", default=None,
                         help="with --hierarchical: a directory keeping each seed's coarse "

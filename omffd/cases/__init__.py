@@ -42,7 +42,7 @@ _MODULES = {
     "omffd.cases.deform_faces": ("FACE_NAMES", "box_params", "crossed_faces",
                                  "crossing_warning", "open_faces"),
     "omffd.cases.wing_adaptive": ("AdaptivePilots",),
-    "omffd.cases.wing_budget": ("COARSE_OPTIONS", "WingBudget"),
+    "omffd.cases.wing_budget": ("COARSE_OPTIONS", "FINE_OPTIONS", "WingBudget"),
     "omffd.cases.wing_evaluator": ("WingEvaluator",),
     "omffd.cases.wing_figures": ("history_figure", "planform_figure"),
     "omffd.cases.wing_reference": ("ReferenceDriver", "reference_outcome", "run_reference"),

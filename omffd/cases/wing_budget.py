@@ -5,7 +5,7 @@ from dataclasses import asdict, dataclass, field
 
 from omffd._messages import plain
 
-__all__ = ["COARSE_OPTIONS", "WingBudget"]
+__all__ = ["COARSE_OPTIONS", "FINE_OPTIONS", "WingBudget"]
 
 #: Driver options of the coarse level without gradients in the ``default`` and ``paper``
 #: budgets: single points of largest log EI (polished from 40 starts, as egobox's) over the
@@ -15,6 +15,19 @@ __all__ = ["COARSE_OPTIONS", "WingBudget"]
 #: ``benchmarks/bench_wing_peers.py``, docs/opt.rst; ``omffd wing`` in docs/wing.rst).
 COARSE_OPTIONS = {"polish_after": 0.0, "infill_polish": 40,
                   "batch_schedule": [[0.0, 1, "ei"], [0.25, 4, "mean"], [0.5, 1]]}
+
+#: Driver options of the fine level without gradients in the ``default`` and ``paper``
+#: budgets: after the axial design along the new directions (``new_direction_step``), single
+#: points of least predicted objective, polished from 40 starts. The coarse level has
+#: explored the space the fine level starts in; the fine level converges (measured with
+#: ``benchmarks/bench_wing_peers.py --hierarchical``, docs/opt.rst).
+FINE_OPTIONS = {"polish_after": 0.0, "infill_polish": 40, "batch_size": 1,
+                "first_point": "mean"}
+
+
+#: Driver options the study sets itself (from the counts, the seed, the earlier level).
+_SET_BY_STUDY = ("n_initial", "max_evaluations", "seed", "gradients", "prior_samples",
+                 "initial_cases")
 
 
 @dataclass(frozen=True)
@@ -44,6 +57,16 @@ class WingBudget:
         Further driver options of the coarse level when it runs without the model's
         gradients (:data:`COARSE_OPTIONS` in the ``default`` and ``paper`` budgets; with
         gradients the level has ``WingStudy``'s gradient options instead).
+    fine_options : dict
+        The same for the fine level (:data:`FINE_OPTIONS` in the ``default`` and ``paper``
+        budgets).
+    new_direction_step : float or None
+        Without gradients, the fine level starts with an axial design around the best
+        mapped coarse sample along the directions the coarse samples do not span, this
+        fraction of each range (:class:`~omffd.opt.hierarchical.HierarchicalOptimization`'s
+        ``new_direction_step``; 0.1 in the ``default`` and ``paper`` budgets: 16 of the fine
+        level's 80 evaluations); None: none. With gradients the mapped samples' fine-space
+        derivatives inform those directions instead.
     fine_surrogate : {"KRG", "KPLS"}
         Kriging model of the fine level (KPLS: 4 partial-least-squares components, far
         cheaper to fit at 17 variables). The predefined budgets use ``KPLS``: the coarse
@@ -70,16 +93,31 @@ class WingBudget:
     reference_maxiter: int = 200
     fine_surrogate: str = "KRG"
     coarse_options: dict = field(default_factory=dict, hash=False)
+    fine_options: dict = field(default_factory=dict, hash=False)
+    new_direction_step: float | None = None
 
     def __post_init__(self):
-        """Validate the counts and the coarse options (kept as a copy of their own)."""
+        """Validate the counts and the level options (each kept as a copy of its own)."""
         from omffd.opt.driver_options import optimizer_options
 
-        if not isinstance(self.coarse_options, dict):
-            raise ValueError(f"budget coarse_options must be a dict of driver options, got "
-                             f"{plain(self.coarse_options)}")
-        optimizer_options(**self.coarse_options)  # the error names the option
-        object.__setattr__(self, "coarse_options", copy.deepcopy(self.coarse_options))
+        for key in ("coarse_options", "fine_options"):
+            val = getattr(self, key)
+            if not isinstance(val, dict):
+                raise ValueError(f"budget {key} must be a dict of driver options, got "
+                                 f"{plain(val)}")
+            owned = sorted(set(val) & set(_SET_BY_STUDY + (
+                ("surrogate",) if key == "fine_options" else ())))
+            if owned:
+                raise ValueError(f"budget {key} must not set {', '.join(owned)}: the budget's "
+                                 f"counts, fine_surrogate and the study's seed and samples "
+                                 f"set them")
+            optimizer_options(**val)  # the error names the option
+            object.__setattr__(self, key, copy.deepcopy(val))
+        step = self.new_direction_step
+        if step is not None and not (isinstance(step, (int, float)) and not isinstance(
+                step, bool) and 0.0 < step <= 1.0):
+            raise ValueError(f"budget new_direction_step must be a number in (0, 1] or None, "
+                             f"got {plain(step)}")
         if self.fine_surrogate not in ("KRG", "KPLS"):
             raise ValueError(f"budget fine_surrogate must be 'KRG' or 'KPLS', got "
                              f"{plain(self.fine_surrogate)}")
@@ -111,8 +149,8 @@ class WingBudget:
         Returns
         -------
         WingBudget
-            A copy: changing its ``coarse_options`` changes neither the predefined budget
-            nor :data:`COARSE_OPTIONS`.
+            A copy: changing its ``coarse_options`` or ``fine_options`` changes neither the
+            predefined budget nor :data:`COARSE_OPTIONS` and :data:`FINE_OPTIONS`.
         """
         if name not in BUDGETS:
             raise ValueError(f"budget must be one of {sorted(BUDGETS)}, got {name!r}")
@@ -141,7 +179,9 @@ BUDGETS = {
     "default": WingBudget("default", n_initial=81, coarse_infill=80, fine_infill=80,
                           batch_size=4, n_start=1, infill_pop_size=60, infill_generations=50,
                           sobol_samples=256, reference_maxiter=100, fine_surrogate="KPLS",
-                          coarse_options=COARSE_OPTIONS),
+                          coarse_options=COARSE_OPTIONS, fine_options=FINE_OPTIONS,
+                          new_direction_step=0.1),
     "paper": WingBudget("paper", n_initial=81, coarse_infill=80, fine_infill=80,
-                        fine_surrogate="KPLS", coarse_options=COARSE_OPTIONS),
+                        fine_surrogate="KPLS", coarse_options=COARSE_OPTIONS,
+                        fine_options=FINE_OPTIONS, new_direction_step=0.1),
 }

@@ -194,13 +194,15 @@ class WingStudy:
     # ------------------------------------------------------------------ problems
     def _driver(self, level, **options):
         budget = self.budget
-        driver = SurrogateDriver(
-            batch_size=budget.batch_size, n_start=budget.n_start,
-            infill_pop_size=budget.infill_pop_size,
-            infill_generations=budget.infill_generations, sobol_samples=budget.sobol_samples,
-            seed=self.seed, gradients=self.gradients,
-            **(GRADIENT_OPTIONS[level] if self.gradients else
-               budget.coarse_options if level == "coarse" else {}), **options)
+        merged = dict(batch_size=budget.batch_size, n_start=budget.n_start,
+                      infill_pop_size=budget.infill_pop_size,
+                      infill_generations=budget.infill_generations,
+                      sobol_samples=budget.sobol_samples, seed=self.seed,
+                      gradients=self.gradients)
+        merged.update(GRADIENT_OPTIONS[level] if self.gradients else
+                      budget.coarse_options if level == "coarse" else budget.fine_options)
+        merged.update(options)
+        driver = SurrogateDriver(**merged)
         driver.options["progress"] = self.progress
         driver.options["progress_label"] = level
         path, previous = self.folder.new_recorder(level)
@@ -303,12 +305,17 @@ class WingStudy:
     def run_levels(self):
         """Run the coarse and the fine level.
 
+        Without gradients the fine level starts with the budget's axial design along its new
+        directions (``new_direction_step``).
+
         Returns
         -------
         HierarchicalResult
         """
+        step = None if self.gradients else self.budget.new_direction_step
         with self.folder.openmdao_workdir():
-            return HierarchicalOptimization([self.build_coarse, self._refine]).run()
+            return HierarchicalOptimization([self.build_coarse, self._refine],
+                                            new_direction_step=step).run()
 
     def baseline(self, evaluator):
         """Return the baseline trimmed to ``CL = 0.5``.

@@ -67,3 +67,39 @@ def test_the_coarse_options_of_the_budgets_are_checked_and_reach_the_coarse_driv
         coarse, fine = study.build_coarse().driver.options, study.build_fine().driver.options
         assert (coarse["batch_schedule"], coarse["first_point"]) == want
         assert (fine["batch_schedule"], fine["first_point"]) == (None, "mean")
+
+
+def test_the_fine_options_and_the_axial_step_are_checked_and_kept_apart(tmp_path):
+    from omffd.cases.wing_budget import FINE_OPTIONS
+
+    mine = WingBudget.named("paper")
+    mine.fine_options["batch_size"] = 7
+    assert WingBudget.named("paper").fine_options["batch_size"] == 1 == FINE_OPTIONS["batch_size"]
+    assert WingBudget.named("default").new_direction_step == 0.1
+    assert WingBudget.named("quick").new_direction_step is None   # 4 fine evaluations only
+    with pytest.raises(ValueError, match=r"budget fine_options must be a dict of driver "
+                                         r"options, got 'x'"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, fine_options="x")
+    with pytest.raises(TypeError, match="Unknown option `batch`"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, fine_options={"batch": 1})
+    with pytest.raises(ValueError, match=r"budget fine_options must not set max_evaluations, "
+                                         r"surrogate: the budget's counts, fine_surrogate"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0,
+                   fine_options={"surrogate": "KRG", "max_evaluations": 3})
+    with pytest.raises(ValueError, match=r"budget coarse_options must not set seed"):
+        WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, coarse_options={"seed": 1})
+    for bad in (0.0, 1.5, True, "0.1"):
+        with pytest.raises(ValueError, match=r"budget new_direction_step must be a number in "
+                                             r"\(0, 1\] or None, got"):
+            WingBudget("x", n_initial=5, coarse_infill=0, fine_infill=0, new_direction_step=bad)
+    pytest.importorskip("openaerostruct")
+    from omffd.cases.wing_study import WingStudy
+
+    mine = WingBudget("mine", n_initial=6, coarse_infill=4, fine_infill=2, n_start=1,
+                      fine_options={"first_point": "ei", "batch_size": 1})
+    for gradients, want in ((False, ("ei", 1)), (True, ("mean", 4))):
+        study = WingStudy(tmp_path / f"run{gradients}", mine, gradients=gradients,
+                          reference=False)
+        coarse, fine = study.build_coarse().driver.options, study.build_fine().driver.options
+        assert (coarse["first_point"], coarse["batch_size"]) == ("mean", 4)
+        assert (fine["first_point"], fine["batch_size"]) == want

@@ -322,3 +322,42 @@ def test_folder_and_restart_errors_are_one_plain_sentence(tmp_path, capsys, monk
     with pytest.raises(ValueError, match=r"has budget quick with n_initial 10 where this "
                                          r"version's has 12; continue it with the omffd "):
         WingStudy(tmp_path / "run", "quick", seed=0, restart=True)
+
+
+def test_without_gradients_the_fine_level_starts_with_the_budgets_axial_design(tmp_path,
+                                                                                monkeypatch):
+    import dataclasses
+
+    from omffd.cases import wing_study
+
+    budget = dataclasses.replace(TINY, name="tiny-axial", fine_infill=4, new_direction_step=0.1,
+                                 fine_options={"batch_size": 1})
+    study = WingStudy(tmp_path / "w", budget, seed=1, progress=False, reference=False)
+    res = study.run()
+    coarse, fine = res.levels.levels
+    assert study.build_fine().driver.options["batch_size"] == 1      # the fine options
+    lower = np.r_[study.fine.lower, wing_study.ALPHA_BOUNDS[0]]
+    upper = np.r_[study.fine.upper, wing_study.ALPHA_BOUNDS[1]]
+    centre = fine.x_model[fine.source == "prior"][coarse.best_index]
+    moved = []
+    for x in fine.x_model[fine.source == "evaluated"]:     # the 4 evaluations: axial points
+        (j,) = np.flatnonzero(np.abs(x - centre) > 1e-12)   # one variable each
+        step = abs(x[j] - centre[j]) / (upper[j] - lower[j])
+        assert step == pytest.approx(0.1, rel=1e-9) or x[j] in (lower[j], upper[j])
+        moved.append(j)
+    assert moved[0] == moved[1] and moved[2] == moved[3] and moved[0] != moved[2]
+    assert 8 <= min(moved) and max(moved) < 16   # coordinates of the pilots the fine level adds
+    # with gradients the mapped samples' derivatives inform the new directions: no design
+    seen = {}
+
+    class Capture(wing_study.HierarchicalOptimization):
+        def __init__(self, levels, **kwargs):
+            seen.update(kwargs)
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(wing_study, "HierarchicalOptimization", Capture)
+    for gradients, want in ((False, 0.1), (True, None)):
+        with pytest.raises(KeyboardInterrupt):
+            WingStudy(tmp_path / f"g{gradients}", budget, gradients=gradients,
+                      progress=False).run_levels()
+        assert seen["new_direction_step"] == want
