@@ -38,17 +38,19 @@ measured on a shared two-core machine (load average in brackets), 24-25 December
   quick    12 +  4 +  4, SLSQP   4  what the test suite runs: 13-14 s with --no-reference
                                     (1.5-1.7)
   default  81 + 80 + 80, SLSQP 100  the paper's counts, lighter kriging and infill searches:
-                                    386 s (the defaults, 25 December; 2-3);
-                                    earlier versions: 329 s (batches of four
+                                    403 s (the defaults, 25 December; 1-2);
+                                    earlier versions: 386 s (the fine level of 24
+                                    December; 2-3), 329 s (batches of four
                                     throughout; 1-2), 694 s, 701 s (--wave-drag
                                     oas; 1-2),
                                     with --no-reference 640-1005 s
                                     (seeds 0-2, human or adaptive fine level; 1.2-4.0),
                                     71-146 s with --constraints paper (1.0-4.0)
   paper    81 + 80 + 80, SLSQP 200  the paper's counts, full effort: its two levels
-                                    103 s with --constraints paper (1.0; measured by
+                                    102 s with --constraints paper (0.8-1.0; measured by
                                     benchmarks/bench_wing_budget.py); earlier versions:
-                                    95 s (batches of four throughout),
+                                    103 s (the fine level of 24 December), 95 s
+                                    (batches of four throughout),
                                     1919 s (the defaults), 1738 s (--wave-drag oas) (1-3)
 Earlier versions of the same day, two to six runs beside each other (load 6-21), took
 563-1723 s with the default budget and 2341-2498 s with the paper budget.
