@@ -347,6 +347,26 @@ def test_without_gradients_the_fine_level_starts_with_the_budgets_axial_design(t
         moved.append(j)
     assert moved[0] == moved[1] and moved[2] == moved[3] and moved[0] != moved[2]
     assert 8 <= min(moved) and max(moved) < 16   # coordinates of the pilots the fine level adds
+    # interrupted inside the design, the restart replays it: the same points, none run twice
+    original, calls = SurrogateDriver._evaluate, {"fine": 0}
+
+    def interrupted(self, xs):
+        if self.options["progress_label"] == "fine":
+            calls["fine"] += 1
+            if calls["fine"] == 3:
+                raise KeyboardInterrupt
+        return original(self, xs)
+
+    monkeypatch.setattr(SurrogateDriver, "_evaluate", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        WingStudy(tmp_path / "b", budget, seed=1, progress=False, reference=False).run()
+    monkeypatch.setattr(SurrogateDriver, "_evaluate", original)
+    again = WingStudy(tmp_path / "b", budget, seed=1, restart=True, progress=False,
+                      reference=False).run().levels.levels[1]
+    assert len(_cases(tmp_path / "b" / "fine.0.sql")) == 2
+    assert len(_cases(tmp_path / "b" / "fine.1.sql")) == 2
+    np.testing.assert_array_equal(again.x_model[again.source != "prior"],
+                                  fine.x_model[fine.source == "evaluated"])
     # with gradients the mapped samples' derivatives inform the new directions: no design
     seen = {}
 
