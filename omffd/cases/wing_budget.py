@@ -99,6 +99,7 @@ class WingBudget:
     def __post_init__(self):
         """Validate the counts and the level options (each kept as a copy of its own)."""
         from omffd.opt.driver_options import optimizer_options
+        from omffd.opt.new_direction_design import is_step
 
         for key in ("coarse_options", "fine_options"):
             val = getattr(self, key)
@@ -114,8 +115,7 @@ class WingBudget:
             optimizer_options(**val)  # the error names the option
             object.__setattr__(self, key, copy.deepcopy(val))
         step = self.new_direction_step
-        if step is not None and not (isinstance(step, (int, float)) and not isinstance(
-                step, bool) and 0.0 < step <= 1.0):
+        if step is not None and not is_step(step):
             raise ValueError(f"budget new_direction_step must be a number in (0, 1] or None, "
                              f"got {plain(step)}")
         if self.fine_surrogate not in ("KRG", "KPLS"):

@@ -26,6 +26,7 @@ import numpy as np
 
 from omffd._messages import plain
 from omffd.opt.hierarchical_result import HierarchicalResult
+from omffd.opt.new_direction_design import is_step, new_direction_design
 
 __all__ = ["HierarchicalOptimization", "pilot_point_mapping", "select_by_significance"]
 
@@ -224,9 +225,7 @@ class HierarchicalOptimization:
                                       and callable(lev[0]) and callable(lev[1]))):
                 raise TypeError(f"`levels[{i}]` must be a (build, mapping) tuple or a "
                                 "callable refine(previous_result).")
-        if new_direction_step is not None and not (
-                isinstance(new_direction_step, (float, int)) and not isinstance(
-                    new_direction_step, bool) and 0.0 < new_direction_step <= 1.0):
+        if new_direction_step is not None and not is_step(new_direction_step):
             raise ValueError("`new_direction_step` must be a number in (0, 1] or None, got "
                              f"{plain(new_direction_step)}.")
         if new_direction_sides not in (1, 2):
@@ -238,7 +237,6 @@ class HierarchicalOptimization:
     def _new_direction_cases(self, driver, prior, best, n_coarse):
         """Return the axial design around mapped sample `best` as ``initial_cases``."""
         from omffd.opt.driver_layout import DriverLayout
-        from omffd.opt.new_direction_design import new_direction_design
 
         if driver.options["initial_cases"] is not None:
             raise ValueError("`new_direction_step` sets the finer levels' `initial_cases`; "

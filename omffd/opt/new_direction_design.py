@@ -13,7 +13,31 @@ from scipy.linalg import qr
 
 from omffd._messages import plain
 
-__all__ = ["new_direction_design"]
+__all__ = ["is_step", "new_direction_design"]
+
+
+def is_step(value):
+    """Return whether `value` is a valid step of the design: a number in (0, 1], not a bool.
+
+    The rule of ``HierarchicalOptimization(new_direction_step=...)`` and of
+    ``WingBudget.new_direction_step``, which give their own errors.
+
+    Parameters
+    ----------
+    value : object
+        The step to check (a fraction of each variable's range).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> is_step(0.1), is_step(1), is_step(0.0), is_step(True), is_step("0.1")
+    (True, True, False, False, False)
+    """
+    return (isinstance(value, (float, int)) and not isinstance(value, bool)
+            and 0.0 < value <= 1.0)
 
 
 def new_direction_design(x, center, lower, upper, step, sides=2, n_new=None, rank_tol=1e-8):
