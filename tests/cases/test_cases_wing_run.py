@@ -1,3 +1,4 @@
+import contextlib
 import csv
 import json
 import os
@@ -30,6 +31,29 @@ def _cases(path):
 def _table(path):
     with open(path) as f:
         return list(csv.DictReader(f))
+
+
+@contextlib.contextmanager
+def _interrupted_at(cls, name, nth, counted=lambda self: True):
+    """Run the block with ``cls.name`` raising KeyboardInterrupt at its `nth` counted call.
+
+    The block must end on that interruption; the method is put back afterwards.
+    """
+    original, calls = getattr(cls, name), {"n": 0}
+
+    def interrupted(self, *args):
+        if counted(self):
+            calls["n"] += 1
+            if calls["n"] == nth:
+                raise KeyboardInterrupt
+        return original(self, *args)
+
+    setattr(cls, name, interrupted)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            yield
+    finally:
+        setattr(cls, name, original)
 
 
 def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_path, capsys):
@@ -117,22 +141,10 @@ def test_quick_run_writes_the_results_folder_and_refuses_to_overwrite_it(tmp_pat
     assert (tmp_path / "other" / "mine.txt").read_text() == "keep"
 
 
-def test_interrupted_run_restarts_to_the_same_table_evaluating_nothing_twice(tmp_path,
-                                                                             monkeypatch):
+def test_interrupted_run_restarts_to_the_same_table_evaluating_nothing_twice(tmp_path):
     fresh = WingStudy(tmp_path / "a", TINY, seed=3, progress=False).run()
-    original = SurrogateDriver._evaluate
-    calls = {"n": 0}
-
-    def interrupted(self, xs):
-        calls["n"] += 1
-        if calls["n"] == 4:                       # in the middle of the Latin hypercube
-            raise KeyboardInterrupt
-        return original(self, xs)
-
-    monkeypatch.setattr(SurrogateDriver, "_evaluate", interrupted)
-    with pytest.raises(KeyboardInterrupt):
+    with _interrupted_at(SurrogateDriver, "_evaluate", 4):   # in the Latin hypercube
         WingStudy(tmp_path / "b", TINY, seed=3, progress=False).run()
-    monkeypatch.setattr(SurrogateDriver, "_evaluate", original)
     with pytest.raises(ValueError, match="has seed 3, not 4"):
         WingStudy(tmp_path / "b", TINY, seed=4, restart=True)
     again = WingStudy(tmp_path / "b", TINY, seed=3, restart=True, progress=False).run()
@@ -228,25 +240,13 @@ REF2 = WingBudget("tiny-ref", n_initial=6, coarse_infill=2, fine_infill=2, batch
                   reference_maxiter=3)
 
 
-def test_restart_after_an_interrupted_reference_runs_no_model_on_unset_values(tmp_path,
-                                                                             monkeypatch):
+def test_restart_after_an_interrupted_reference_runs_no_model_on_unset_values(tmp_path):
     import warnings
 
     from omffd.cases.wing_reference import ReferenceDriver
 
-    original = ReferenceDriver._gradfunc
-    calls = {"n": 0}
-
-    def interrupted(self, x):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            raise KeyboardInterrupt
-        return original(self, x)
-
-    monkeypatch.setattr(ReferenceDriver, "_gradfunc", interrupted)
-    with pytest.raises(KeyboardInterrupt):
+    with _interrupted_at(ReferenceDriver, "_gradfunc", 2):
         WingStudy(tmp_path / "run", REF2, seed=1, progress=False).run()
-    monkeypatch.setattr(ReferenceDriver, "_gradfunc", original)
     assert (tmp_path / "run" / "reference.sql").is_file()
     # the restart reuses every sample of both levels: before the fix the levels' problems ran
     # OpenAeroStruct's off-objective components on the never-computed mesh (0/0)
@@ -348,19 +348,9 @@ def test_without_gradients_the_fine_level_starts_with_the_budgets_axial_design(t
     assert moved[0] == moved[1] and moved[2] == moved[3] and moved[0] != moved[2]
     assert 8 <= min(moved) and max(moved) < 16   # coordinates of the pilots the fine level adds
     # interrupted inside the design, the restart replays it: the same points, none run twice
-    original, calls = SurrogateDriver._evaluate, {"fine": 0}
-
-    def interrupted(self, xs):
-        if self.options["progress_label"] == "fine":
-            calls["fine"] += 1
-            if calls["fine"] == 3:
-                raise KeyboardInterrupt
-        return original(self, xs)
-
-    monkeypatch.setattr(SurrogateDriver, "_evaluate", interrupted)
-    with pytest.raises(KeyboardInterrupt):
+    with _interrupted_at(SurrogateDriver, "_evaluate", 3,
+                         lambda driver: driver.options["progress_label"] == "fine"):
         WingStudy(tmp_path / "b", budget, seed=1, progress=False, reference=False).run()
-    monkeypatch.setattr(SurrogateDriver, "_evaluate", original)
     again = WingStudy(tmp_path / "b", budget, seed=1, restart=True, progress=False,
                       reference=False).run().levels.levels[1]
     assert len(_cases(tmp_path / "b" / "fine.0.sql")) == 2
