@@ -40,7 +40,6 @@ class _Stop(Exception):
     """Raised in the worker thread's callbacks to end SLSQP."""
 
 
-
 def polish_box(lower, upper, f_scale):
     """Check the bounds and the objective scale of a polish (this one's and the trust region's).
 
